@@ -97,7 +97,7 @@ def test_goodman_closed_form(sn):
 
 def test_knee_behaviour(sn):
     n_k, tau_k, m = 1e6, 368e6, 8.0  # spring_steel.toml
-    assert (sn.knee_cycles, sn.knee_amplitude_Pa, sn.exponent, sn.below_knee) == (n_k, tau_k, m, "haibach")
+    assert (sn.knee_cycles, sn.knee_amplitude_Pa, sn.exponent, sn.below_knee) == (n_k, tau_k, m, "single_slope")
     above, below = 1.5 * tau_k, 0.5 * tau_k
     expect_below = {"haibach": n_k * 0.5 ** -(2 * m - 1), "cutoff": math.inf, "single_slope": n_k * 0.5 ** -m}
     for treatment, n_below in expect_below.items():

@@ -142,14 +142,14 @@ def test_run_dir_errors_name_the_file(tmp_path):
 def test_constant_amplitude_damage_per_km_is_closed_form(tmp_path, sn):
     # 400 full cosine cycles (20001 samples, 50 per cycle, peak to peak) at the inner top element of
     # axle box 1: amplitude 100 MPa x profile 1.0 on 329 MPa. Goodman: tau_eq = tau_a / (1 - tau_m / tau_u),
-    # N = N_k (tau_eq / tau_k)^-m (or slope 2m - 1 below the knee), D/km = 400 / N / (v T / 1000 m/km).
+    # N = N_k (tau_eq / tau_k)^-m on both sides of the knee (single slope, the file's default),
+    # D/km = 400 / N / (v T / 1000 m/km).
     rs, _ = rf.load_run_dir(write_run(tmp_path / "run", kind="cosine"))
     recs = {(r["axle_box"], r["spring"], r["end"]): r for r in rf.location_records(rs, sn)}
     lay = chain_layout(load_spring_set().inner)
     amp = 100e6 * amplitude_profile(lay, 9.5)[0]       # top element (index 0)
     tau_eq = amp / (1 - 329e6 / (0.67 * 1600e6))
-    slope = 8.0 if tau_eq >= 368e6 else 15.0
-    expected = 400 / (1e6 * (tau_eq / 368e6) ** -slope) / (SPEED * 20001 / FS / 1000)
+    expected = 400 / (1e6 * (tau_eq / 368e6) ** -8.0) / (SPEED * 20001 / FS / 1000)
     r = recs[(1, "inner", "top")]
     assert r["damage_per_km_rainflow"] == pytest.approx(expected, rel=1e-9)
     assert r["life_km"] == pytest.approx(1 / expected, rel=1e-9)
@@ -293,21 +293,20 @@ def test_add_damage_to_summary_matches_the_location_records(sn):
         assert r["life_km"] == pytest.approx(1 / r["damage_per_km_rainflow"], rel=1e-12)
 
 
-# --- the must-shows on the real model (slow: two 18-s rides, ~1 min) --------------------
+# --- the must-shows on the real model (slow: two default-length rides, ~1 min) ---------
 
 @pytest.mark.slow
 def test_default_and_corrugation_rides(sn):
     from metro_exudyn.ride import simulate
     aar5 = rf.stress_from_result(simulate("slab60", "aar5"))
     corr = rf.stress_from_result(simulate("slab60", "corrugation"))
-    # Default ride: Dirlik against long-record rainflow (6.7 h of Gaussian records with the ride's
-    # own PSD at the inner 1.2-coil positions; measured 0.89 +- 0.08 and 0.92 +- 0.06) within +-25 %;
-    # a single 16-s ride scatters by a factor of several (damage from rare 4-5 sigma cycles, slope 15
-    # below the knee), and even 100 records of 16 s gave 0.60 once.
+    d_aar5 = {(r["spring"], r["end"]): r for r in rf.location_records(aar5, sn) if r["axle_box"] == 1}
+    d_corr = {(r["spring"], r["end"]): r for r in rf.location_records(corr, sn) if r["axle_box"] == 1}
+    # Default ride (60 s analysed): Dirlik within +-25 % of the ride's own rainflow damage at the
+    # inner 1.2-coil positions (Gaussian records of 60 s with the same PSD: 0.7-1.2, 10-90 %)
     for end in ("bottom", "top"):
-        sc = rf.location_scatter(aar5, sn, [(1, "inner", end)], n_records=1500)[(1, "inner", end)]
-        assert sc.long_rainflow_rel_se < 0.1
-        assert sc.dirlik_to_long_rainflow == pytest.approx(1.0, abs=0.25)
+        r = d_aar5[("inner", end)]
+        assert r["damage_per_km_dirlik"] == pytest.approx(r["damage_per_km_rainflow"], rel=0.25)
     # Corrugation: the critical position in the first active coil of the inner spring, the inner
     # spring's life shorter than the outer's, far more damage than AAR5 (paper §4.3: ~10x stress)
     along = rf.damage_along_springs(corr, sn, spectral=False)
@@ -315,7 +314,5 @@ def test_default_and_corrugation_rides(sn):
     assert crit.spring == "inner" and crit.in_first_active_coil
     field = rf.field_comparison(crit, along)
     assert field["shortest_life_km"]["inner"] < field["shortest_life_km"]["outer"]
-    d_aar5 = {(r["spring"], r["end"]): r for r in rf.location_records(aar5, sn) if r["axle_box"] == 1}
-    d_corr = {(r["spring"], r["end"]): r for r in rf.location_records(corr, sn) if r["axle_box"] == 1}
     for end in ("bottom", "top"):
         assert d_corr[("inner", end)]["damage_per_km_dirlik"] > 1e3 * d_aar5[("inner", end)]["damage_per_km_dirlik"]

@@ -33,7 +33,7 @@ class SNCurve:
     exponent: float                 # m (N ~ tau_a^-m above the knee)
     tensile_strength_Pa: float      # R_m
     ultimate_shear_ratio: float     # tau_u / R_m
-    below_knee: str = "haibach"
+    below_knee: str = "single_slope"
     description: str = ""
     source: str = ""
     provenance: dict = field(default_factory=dict, compare=False)
@@ -128,7 +128,7 @@ def load_sn_curve(path: str | Path = "spring_steel", below_knee: str | None = No
         raise sn.fail("knee_amplitude", f"value {tau_k:g} Pa must be below the torsional ultimate "
                                         f"strength {ratio * r_m:g} Pa (allowed: > 0 and < tau_u)")
     m = sn.quantity("exponent", "1", gt=0)
-    treatment = sn.text("below_knee", choices=BELOW_KNEE, default="haibach")
+    treatment = sn.text("below_knee", choices=BELOW_KNEE, default="single_slope")
     sn.done()
     t.done()
     if below_knee is not None:

@@ -34,7 +34,8 @@ class StudySettings:
 
     @property
     def ride_duration(self) -> float:
-        return 6.0 if self.quick else 18.0   # incl. the 2 s run-in
+        from .ride import RideSettings
+        return 6.0 if self.quick else RideSettings.duration   # incl. the 2 s run-in
 
 
 def _ride_job(job: tuple) -> dict:

@@ -41,7 +41,9 @@ POINTS_PER_PERIOD = 20   # dt must resolve the highest analysed frequency with t
 @dataclass(frozen=True)
 class RideSettings:
     speed: float = 25.0             # m/s (90 km/h, paper §4.1)
-    duration: float = 18.0          # simulated time including the run-in [s]: 16 s analysed
+    duration: float = 62.0          # simulated time including the run-in [s]: 60 s (1.5 km) analysed,
+                                    # so that one ride's rainflow damage (slope 8) scatters within
+                                    # about +-20 % (10-90 %) of its expectation; 16 s: -40/+45 %
     run_in: float = 2.0             # discarded start [s]: roughness fade-in over the first half,
                                     # then > 2 decay times of the inner surge mode (0.5 s, zeta 0.55 %)
     dt: float = 2e-4                # time step [s]: halving it changes the stresses < 0.1 % (tests)
