@@ -76,3 +76,23 @@ def test_linearised_response_matches_time_integration(f_Hz):
     print(f"{f_Hz} Hz: wheel {amplitude(q[keep, wheel]) / abs(wheel_fd) - 1:+.2e}, pad {amplitude(pad_td) / abs(pad_fd) - 1:+.2e}")
     assert amplitude(q[keep, wheel]) == pytest.approx(abs(wheel_fd), rel=0.01)
     assert amplitude(pad_td) == pytest.approx(abs(pad_fd), rel=0.01)
+
+
+def test_segment_maps_on_recorded_columns_give_the_same_forces():
+    # the ride keeps only the vehicle and rail coordinates it records; the restricted maps must
+    # give the full maps' forces, and refuse a column set that drops a coordinate a map uses
+    SC, mbs, items = _system(load_vehicle(), lambda mbs, t, a: 0.0)
+    maps = segment_maps(mbs, items)
+    n = mbs.systemData.ODE2Size()
+    used = np.flatnonzero(np.any(np.vstack(list(maps.rows.values())) != 0.0, axis=0))
+    columns = np.union1d(used, [n - 1])
+    rng = np.random.default_rng(0)
+    q, qd = rng.normal(size=(3, n)), rng.normal(size=(3, n))
+    q[:, np.setdiff1d(np.arange(n), columns)] = 0.0
+    qd[:, np.setdiff1d(np.arange(n), columns)] = 0.0
+    restricted = maps.on_columns(columns)
+    for key in maps.rows:
+        np.testing.assert_allclose(restricted.forces(key, q[:, columns], qd[:, columns]),
+                                   maps.forces(key, q, qd), rtol=1e-12, atol=0.0)
+    with pytest.raises(ValueError, match="outside the given columns"):
+        maps.on_columns(used[1:])

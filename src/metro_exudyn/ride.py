@@ -280,36 +280,38 @@ def _postprocess(vehicle, track_model, profile, settings, h: _Handles, mbs, Q, Q
                  wall, seg_static) -> RideResult:
     n_full = mbs.systemData.ODE2Size()
     keep = t_rec >= settings.run_in - 1e-12
-    # expand recorded coordinates to full vectors for the linear segment maps
-    def full(A):
-        F = np.zeros((A.shape[0], n_full))
-        F[:, h.record_index] = A
-        return F
-    Qf, Qdf = full(Q[keep]), full(Qd[keep])
-    q_static = np.zeros(n_full)
-    q_static[h.record_index] = Q[0]
+    k0 = int(np.argmax(keep))                      # the kept records are a suffix: views, no copies
+    # work on the recorded coordinates only (full-width copies cost ~4x the memory on long rides)
+    column = np.full(n_full, -1)
+    column[h.record_index] = np.arange(len(h.record_index))
+    q_static = Q[0]
+    dQ = Q[k0:] - q_static[None, :]
+    maps = h.maps.on_columns(h.record_index)
     # total force = static connector force + linear map of the motion about the static state
-    seg = {k: seg_static[k][None, :] + h.maps.forces(k, Qf - q_static[None, :], Qdf) for k in h.maps.rows}
+    seg = {k: seg_static[k][None, :] + maps.forces(k, dQ, Qd[k0:]) for k in maps.rows}
     t = t_rec[keep]
     r = _wheel_roughness(profile, vehicle, settings, t)
-    wheel_idx = h.items.wheel_coordinate_indices(mbs)
-    u = Qf[:, wheel_idx] - Qf[:, h.rail_index]
+    wheel_idx = column[h.items.wheel_coordinate_indices(mbs)]
+    rail_idx = column[h.rail_index]
+    frames = column[[mbs.GetNodeODE2Index(n) + 1 for n in h.items.frame_nodes]]
+    arms = column[[mbs.GetNodeODE2Index(n) + 2 for n in h.items.arm_nodes]]
+    if np.any(np.concatenate([wheel_idx, rail_idx, frames, arms]) < 0):
+        raise RuntimeError("a wheel, rail, frame or arm coordinate is not recorded")
+    u = Q[k0:, wheel_idx] - Q[k0:, rail_idx]
     d0 = np.array([static_compression(vehicle.hertz_constant, w) for w in wheel_loads])
     delta = r - u + d0[None, :]
     if settings.contact == "hertz":
         P = hertz_force(vehicle.hertz_constant, delta)
     else:
         P = np.array([linear_stiffness(vehicle.hertz_constant, w) for w in wheel_loads])[None, :] * delta
-    u0 = q_static[wheel_idx] - q_static[h.rail_index]
+    u0 = q_static[wheel_idx] - q_static[rail_idx]
     P0 = hertz_force(vehicle.hertz_constant, d0 - u0)
-    frames = [mbs.GetNodeODE2Index(n) + 1 for n in h.items.frame_nodes]
-    arms = [mbs.GetNodeODE2Index(n) + 2 for n in h.items.arm_nodes]
     return RideResult(
         settings=settings, vehicle=vehicle, track=track_model, t=t,
         segment_forces=seg, static_segment_forces=seg_static,
         contact_force=P, static_contact_force=np.asarray(P0),
-        roughness_at_wheels=r, wheel_displacement=Qf[:, wheel_idx] - q_static[wheel_idx],
-        frame_displacement=Qf[:, frames] - q_static[frames], arm_rotation=Qf[:, arms] - q_static[arms],
+        roughness_at_wheels=r, wheel_displacement=dQ[:, wheel_idx],
+        frame_displacement=dQ[:, frames], arm_rotation=dQ[:, arms],
         wall_time_s=wall, simulated_time_s=settings.duration,
         info={"ode2_coordinates": n_full, "track_coordinates": h.n_track},
     )

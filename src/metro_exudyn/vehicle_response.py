@@ -6,7 +6,7 @@ coordinates (``SegmentMaps``), used identically on time histories and on frequen
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -57,6 +57,18 @@ class SegmentMaps:
         if qd is not None:
             F = F + (qd @ R.T) * self.damping[key]
         return F
+
+    def on_columns(self, columns) -> "SegmentMaps":
+        """The same maps acting on the coordinates ``columns`` only (q[..., len(columns)]): a ride
+        keeps just the coordinates it records.  Every column a map uses must be among them."""
+        columns = np.asarray(columns)
+        rows = {}
+        for key, R in self.rows.items():
+            dropped = np.delete(R, columns, axis=1)
+            if np.any(dropped != 0.0):
+                raise ValueError(f"segment map {key} uses coordinates outside the given columns")
+            rows[key] = R[:, columns]
+        return replace(self, rows=rows)
 
     def static_forces(self, mbs) -> dict:
         """Exudyn's connector forces in the current (static) state, key -> [n_seg] [N]."""
