@@ -279,8 +279,7 @@ def run_ride(vehicle: Vehicle, track_model, profile: Callable, settings: RideSet
 def _postprocess(vehicle, track_model, profile, settings, h: _Handles, mbs, Q, Qd, t_rec, wheel_loads,
                  wall, seg_static) -> RideResult:
     n_full = mbs.systemData.ODE2Size()
-    keep = t_rec >= settings.run_in - 1e-12
-    k0 = int(np.argmax(keep))                      # the kept records are a suffix: views, no copies
+    k0 = int(np.searchsorted(t_rec, settings.run_in - 1e-12))   # records after the run-in: views, no copies
     # work on the recorded coordinates only (full-width copies cost ~4x the memory on long rides)
     column = np.full(n_full, -1)
     column[h.record_index] = np.arange(len(h.record_index))
@@ -289,7 +288,7 @@ def _postprocess(vehicle, track_model, profile, settings, h: _Handles, mbs, Q, Q
     maps = h.maps.on_columns(h.record_index)
     # total force = static connector force + linear map of the motion about the static state
     seg = {k: seg_static[k][None, :] + maps.forces(k, dQ, Qd[k0:]) for k in maps.rows}
-    t = t_rec[keep]
+    t = t_rec[k0:]
     r = _wheel_roughness(profile, vehicle, settings, t)
     wheel_idx = column[h.items.wheel_coordinate_indices(mbs)]
     rail_idx = column[h.rail_index]
