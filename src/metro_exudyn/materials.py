@@ -128,7 +128,7 @@ def load_sn_curve(path: str | Path = "spring_steel", below_knee: str | None = No
         raise sn.fail("knee_amplitude", f"value {tau_k:g} Pa must be below the torsional ultimate "
                                         f"strength {ratio * r_m:g} Pa (allowed: > 0 and < tau_u)")
     m = sn.quantity("exponent", "1", gt=0)
-    treatment = sn.text("below_knee", choices=BELOW_KNEE, default="single_slope")
+    treatment = sn.text("below_knee", choices=BELOW_KNEE, default=SNCurve.below_knee)
     sn.done()
     t.done()
     if below_knee is not None:
