@@ -14,6 +14,7 @@ from metro_exudyn.spectra import psd
 from metro_exudyn.track import load_track, receptance
 from metro_exudyn.track_modal import ModalTrack
 from metro_exudyn.vehicle import load_vehicle
+from metro_exudyn.vehicle_response import static_loads
 
 F = np.arange(10.0, 201.0, 5.0)
 SHORT = RideSettings(duration=0.3, run_in=0.1, coupling="moving")
@@ -122,7 +123,7 @@ def smooth_runs():
 def test_sleeper_passing_frequency_in_the_contact_force(smooth_runs, name):
     """A constant-speed vehicle on smooth, discretely supported rail: the contact-force PSD peaks
     within one bin (1 Hz) of v / d (41.7 Hz at 90 km/h, 33.3 Hz at 72 km/h, d = 0.6 m), with a
-    second peak at 2 v / d; the static wheel loads are those on rigid supports (52.7 kN)."""
+    second peak at 2 v / d; the static wheel loads are those on rigid supports."""
     res = smooth_runs[name]
     info = res.info["moving"]
     f_s = res.settings.speed / 0.6
@@ -137,7 +138,8 @@ def test_sleeper_passing_frequency_in_the_contact_force(smooth_runs, name):
         j = np.argmin(np.abs(p.f - 2 * f_s))
         near = p.S[j - 1:j + 2, w].max()
         assert near > p.S[j - 4, w] and near > p.S[j + 4, w]
-    np.testing.assert_allclose(res.static_contact_force, 52.66e3, rtol=2e-3)
+    rigid = static_loads(load_vehicle("metro_b")).wheel_load_N
+    np.testing.assert_allclose(res.static_contact_force, rigid, rtol=2e-3)
 
 
 def test_sleeper_passing_reaches_the_springs(smooth_runs):

@@ -148,8 +148,8 @@ def static_loads(v: Vehicle) -> StaticLoads:
 
 # --- modes -----------------------------------------------------------------------------------
 
-def _classify(mbs, items: VehicleItems, shape: np.ndarray, M_full_diag: np.ndarray) -> str:
-    """Name a mode by where its kinetic energy sits (rigid wheels)."""
+def _energy_groups(mbs, items: VehicleItems, shape: np.ndarray, M_full_diag: np.ndarray) -> dict[str, float]:
+    """A mode's kinetic energy per body group, as fractions of the total (rigid wheels)."""
     e = M_full_diag * shape**2
     groups = {}
     i = mbs.GetNodeODE2Index(items.car_body_node)
@@ -157,17 +157,21 @@ def _classify(mbs, items: VehicleItems, shape: np.ndarray, M_full_diag: np.ndarr
     for j, n in enumerate(items.frame_nodes):
         i = mbs.GetNodeODE2Index(n)
         groups[f"bogie {j + 1} bounce"], groups[f"bogie {j + 1} pitch"] = e[i + 1], e[i + 2]
-    arms = sum(e[mbs.GetNodeODE2Index(n) + 2] for n in items.arm_nodes)
-    groups["radial-arm rotation"] = arms
+    groups["radial-arm rotation"] = sum(e[mbs.GetNodeODE2Index(n) + 2] for n in items.arm_nodes)
     for name in SPRING_NAMES:
         groups[f"{name}-spring surge"] = sum(e[mbs.GetNodeODE2Index(n)] for s in items.spring_sets for n in s.nodes[name])
     groups["spring-seat/pad"] = sum(e[mbs.GetNodeODE2Index(s.seat_node)] for s in items.spring_sets)
     total = sum(groups.values())
+    return {k: float(g / total) for k, g in groups.items()}
+
+
+def _classify(groups: dict[str, float]) -> str:
+    """Name a mode by the group holding most of its kinetic energy."""
     best = max(groups, key=groups.get)
     if best.startswith("bogie"):
         # both bogies often move together: name in-phase/anti-phase generically
         kind = best.split()[-1]
-        if groups[f"bogie 1 {kind}"] > 0.2 * total and groups[f"bogie 2 {kind}"] > 0.2 * total:
+        if groups[f"bogie 1 {kind}"] > 0.2 and groups[f"bogie 2 {kind}"] > 0.2:
             best = f"bogie {kind}"
     return best
 
@@ -183,8 +187,13 @@ def vehicle_modes(v: Vehicle, f_max: float = 200.0) -> list[dict]:
     lin = linearize(mbs)
     f, shapes = lin.eigenfrequencies(f_max)
     Md = _full_mass_diag(mbs)
-    return [{"name": _classify(mbs, items, shapes[:, k], Md), "frequency_Hz": float(f[k])}
-            for k in range(len(f)) if f[k] > 1e-3]
+    modes = []
+    for k in range(len(f)):
+        if f[k] > 1e-3:
+            groups = _energy_groups(mbs, items, shapes[:, k], Md)
+            modes.append({"name": _classify(groups), "frequency_Hz": float(f[k]),
+                          "arm_rotation_energy_share": groups["radial-arm rotation"]})
+    return modes
 
 
 # --- frequency responses ----------------------------------------------------------------------
