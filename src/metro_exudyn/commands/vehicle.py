@@ -48,7 +48,9 @@ def _text(s: dict) -> str:
     for m in s["modes"]:
         if last and m["name"] == last["name"] and abs(m["frequency_Hz"] - last["frequency_Hz"]) < 0.5:
             continue
-        lines.append(f"  {m['frequency_Hz']:8.2f} Hz  {m['name']}")
+        arm = m["arm_rotation_energy_share"]
+        lines.append(f"  {m['frequency_Hz']:8.2f} Hz  {m['name']}"
+                     + (f" (radial arms rotating: {100 * arm:.0f} % of the kinetic energy)" if arm >= 0.1 else ""))
         last = m
     lines.append(f"P2 frequency from the vehicle's own wheel receptance ({s['damping']}):")
     for n, f in s["p2_frequency_Hz"].items():
