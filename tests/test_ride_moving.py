@@ -178,8 +178,8 @@ def test_sleeper_passing_amplitude_matches_the_equivalent_irregularity(smooth_ru
     its own load, W alpha(x), as an irregularity along the bay; its first bay harmonic r_1 drives
     the contact force through the summed receptances at v / d, P_1 = r_1 / |a_wheel + a_contact +
     a_track| (a_wheel: the vehicle model's wheel point receptance, a_contact = 1 / k_H, a_track:
-    the ring's, bay-averaged).  slab60, 90 km/h: r_1 = 7.5 um, rms P_1 / sqrt 2 = 0.75 kN; the
-    simulated rms (0.69 / 0.77 kN on the outer / inner wheels of a bogie: the estimate leaves out
+    the ring's, bay-averaged).  slab60, 90 km/h: r_1 = 8.1 um, rms P_1 / sqrt 2 = 0.82 kN; the
+    simulated rms (0.73 / 0.86 kN on the outer / inner wheels of a bogie: the estimate leaves out
     the neighbouring wheel 2.3 m away) within 20 %."""
     from metro_exudyn.contact import linear_stiffness
     from metro_exudyn.vehicle_response import linear_vehicle

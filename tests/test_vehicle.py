@@ -1,4 +1,5 @@
 """Vehicle (issue 4): static loads, modes, wheel receptance, P2, linearisation vs time integration."""
+import re
 import subprocess
 import sys
 
@@ -43,8 +44,8 @@ def test_car_body_bounce_near_1Hz(vehicle):
     assert bounce and 0.8 <= bounce[0] <= 1.5
     names = {m["name"] for m in modes}
     assert {"bogie bounce", "inner-spring surge", "outer-spring surge"} <= names
-    # the arms' own rotation (pivot bush) resonates below 200 Hz; it shares its modes with the outer
-    # spring's second surge mode (86-99 Hz), so no mode is the arms' alone: ask for a large share
+    # the arms' own rotation (pivot bush) resonates below 200 Hz; it can share its mode with the
+    # outer spring's second surge mode (70-100 Hz), so ask for a large share rather than the name
     assert max(m["arm_rotation_energy_share"] for m in modes) >= 0.25
 
 
@@ -71,7 +72,7 @@ def test_bad_vehicle_file_gives_one_line_and_exit_2(tmp_path):
     from metro_exudyn.config import models_dir
     text = (models_dir() / "vehicle" / "metro_b.toml").read_text()
     bad = tmp_path / "bad.toml"
-    bad.write_text(text.replace('mass = { value = 765.0', 'mass = { value = -765.0'))
+    bad.write_text(re.sub(r"(\[wheelset\]\nmass = \{ value = )", r"\1-", text))
     r = subprocess.run([sys.executable, "-m", "metro_exudyn.cli", "vehicle", "--vehicle", str(bad)],
                        capture_output=True, text=True)
     assert r.returncode == 2

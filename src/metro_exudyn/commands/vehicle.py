@@ -50,7 +50,8 @@ def _text(s: dict) -> str:
             continue
         arm = m["arm_rotation_energy_share"]
         lines.append(f"  {m['frequency_Hz']:8.2f} Hz  {m['name']}"
-                     + (f" (radial arms rotating: {100 * arm:.0f} % of the kinetic energy)" if arm >= 0.1 else ""))
+                     + (f" (radial arms rotating: {100 * arm:.0f} % of the kinetic energy)"
+                        if arm >= 0.1 and m["name"] != "radial-arm rotation" else ""))
         last = m
     lines.append(f"P2 frequency from the vehicle's own wheel receptance ({s['damping']}):")
     for n, f in s["p2_frequency_Hz"].items():
