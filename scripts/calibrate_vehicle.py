@@ -35,7 +35,7 @@ from metro_exudyn.units import KMH
 from metro_exudyn.vehicle import GRAVITY, load_vehicle
 from metro_exudyn.vehicle_response import linear_vehicle, p2_frequencies
 
-PAPER_P2_HZ = {"slab60": 61.0, "slab20": 38.0, "booted": 42.0}
+TRACKS = ("slab60", "slab20", "booted")    # their files carry the paper's P2 (61 / 38 / 42 Hz)
 INNER_HZ, OUTER_HZ, HALF_WINDOW_HZ = 58.0, 52.0, 3.0
 RANGES = {                          # literature / DESIGN.md §3 ranges, SI
     "bush_offset": (0.25, 0.50), "spring_offset": (0.0, 0.35), "frame_mass": (1250.0, 1750.0),
@@ -49,8 +49,8 @@ FREQ = np.arange(0.0, 200.0001, 0.1)
 def candidate(base, p: dict):
     """The vehicle for parameters p: car body from the 22 kN preload through the lever."""
     lever = (p["bush_offset"] + p["spring_offset"]) / p["bush_offset"]
-    box_load = base.spring_set.preload * lever / GRAVITY            # kg per axle box
-    car = 4.0 * (box_load - p["frame_mass"] / 2.0)                    # one side, two bogies
+    box_mass = base.spring_set.preload * lever / GRAVITY            # sprung mass per axle box [kg]
+    car = 4.0 * (box_mass - p["frame_mass"] / 2.0)                    # one side, two bogies
     scale = car / base.car_body_mass
     return replace(base, car_body_mass=car, car_body_pitch_inertia=base.car_body_pitch_inertia * scale,
                    secondary_stiffness=base.secondary_stiffness * scale,
@@ -64,12 +64,11 @@ def _margin_dB(f, S, lo, hi):
 
 
 def evaluate(args) -> dict:
-    base, tracks, p = args
+    base, tracks, spec, p = args
     v = candidate(base, p)
     p2 = p2_frequencies(linear_vehicle(v), tracks)
     model = FrequencyModel.build(v, tracks["slab60"])
     r = model.respond(FREQ, SPEED, "viscous", "analytical")
-    spec = open_roughness("aar5")
     s = summarise(v, r, roughness_psd(spec, r.frequency_Hz, SPEED, default_band(SPEED)), model.wheel_loads)
     P, f = s["psd"], s["psd"]["frequency_Hz"]
     loc = {(d["axle_box"], d["spring"], d["end"]): d for d in s["stress_locations"]}
@@ -79,9 +78,9 @@ def evaluate(args) -> dict:
                     for w in (1, 2, 3, 4))
     car_t = 2 * (v.car_body_mass + 2 * v.frame_mass + 4 * v.wheelset_mass + 4 * v.arm_mass) / 1e3
     rms_i, rms_o = loc[(1, "inner", "bottom")]["rms_dynamic_MPa"], loc[(1, "outer", "bottom")]["rms_dynamic_MPa"]
-    penalty = sum(max(0.0, abs(p2[k] - PAPER_P2_HZ[k]) - 1.0) for k in PAPER_P2_HZ)
+    penalty = sum(max(0.0, abs(p2[k] - t.paper_p2_frequency) - 1.0) for k, t in tracks.items())
     penalty += max(0.0, 35.0 - car_t) + max(0.0, car_t - 45.0) + (0.0 if rms_i > rms_o else 5.0)
-    return {**p, "full_car_t": car_t, **{f"p2_{k}_Hz": p2[k] for k in PAPER_P2_HZ},
+    return {**p, "full_car_t": car_t, **{f"p2_{k}_Hz": p2[k] for k in tracks},
             "margin_inner_dB": m_inner, "margin_outer_dB": m_outer, "margin_contact_dB": m_contact,
             "rms_inner_MPa": rms_i, "rms_outer_MPa": rms_o,
             "score_dB": min(m_inner, m_outer, m_contact) - penalty}
@@ -96,21 +95,22 @@ def main() -> None:
     ap.add_argument("--csv", help="write every candidate to this CSV")
     a = ap.parse_args()
     base = load_vehicle("metro_b")
-    tracks = {n: load_track(n) for n in PAPER_P2_HZ}
+    tracks = {n: load_track(n) for n in TRACKS}
+    spec = open_roughness("aar5")
     rng = np.random.default_rng(a.seed)
     lo = np.array([r[0] for r in RANGES.values()]); hi = np.array([r[1] for r in RANGES.values()])
     draw = lambda x: dict(zip(RANGES, map(float, np.clip(x, lo, hi))))
     with Pool(a.workers) as pool:
-        rows = pool.map(evaluate, [(base, tracks, draw(rng.uniform(lo, hi))) for _ in range(a.samples)])
+        rows = pool.map(evaluate, [(base, tracks, spec, draw(rng.uniform(lo, hi))) for _ in range(a.samples)])
         best = sorted(rows, key=lambda r: -r["score_dB"])[:6]
         local = [draw(np.array([b[k] for k in RANGES]) * (1 + rng.normal(0, 0.08, len(RANGES))))
                  for b in (best[rng.integers(len(best))] for _ in range(a.refine))]
-        rows += pool.map(evaluate, [(base, tracks, p) for p in local])
+        rows += pool.map(evaluate, [(base, tracks, spec, p) for p in local])
     rows.sort(key=lambda r: -r["score_dB"])
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0])); w.writeheader(); w.writerows(rows)
-    current = evaluate((base, tracks, {k: getattr(base, k) for k in RANGES}))
+    current = evaluate((base, tracks, spec, {k: getattr(base, k) for k in RANGES}))
     print("score_dB  inner/outer/contact margin_dB  P2 slab60/slab20/booted_Hz  full_car_t  " + "  ".join(RANGES))
     for label, r in [("current", current)] + [(f"#{i + 1}", r) for i, r in enumerate(rows[:10])]:
         print(f"{label:8s} {r['score_dB']:+6.2f}  {r['margin_inner_dB']:+5.1f}/{r['margin_outer_dB']:+5.2f}/{r['margin_contact_dB']:+5.2f}"

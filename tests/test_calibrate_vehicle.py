@@ -17,14 +17,15 @@ def cal():
 
 
 def test_default_vehicle_meets_the_calibration_targets(cal):
+    from metro_exudyn.roughness import open_roughness
     from metro_exudyn.track import load_track
     from metro_exudyn.vehicle import load_vehicle
     base = load_vehicle("metro_b")
-    tracks = {n: load_track(n) for n in cal.PAPER_P2_HZ}
-    r = cal.evaluate((base, tracks, {k: getattr(base, k) for k in cal.RANGES}))
+    tracks = {n: load_track(n) for n in cal.TRACKS}
+    r = cal.evaluate((base, tracks, open_roughness("aar5"), {k: getattr(base, k) for k in cal.RANGES}))
     # paper §4.2: P2 61 / 38 / 42 Hz; the calibration keeps each within 1 Hz
-    for name, paper in cal.PAPER_P2_HZ.items():
-        assert abs(r[f"p2_{name}_Hz"] - paper) <= 1.0, r
+    for name, track in tracks.items():
+        assert abs(r[f"p2_{name}_Hz"] - track.paper_p2_frequency) <= 1.0, r
     # paper §4.1 / §4.2: inner 58 +- 3, outer 52 +- 3, contact force at P2 +- 3 Hz beat every other peak
     assert r["margin_inner_dB"] > 3.0 and r["margin_outer_dB"] > 1.0 and r["margin_contact_dB"] > 0.0, r
     assert r["rms_inner_MPa"] > r["rms_outer_MPa"]
