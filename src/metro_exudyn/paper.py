@@ -157,7 +157,7 @@ def _table(st: Study, track_ratios_at_peak) -> list[dict]:
     # also give the coupled wheel-track resonance, the peak of the contact force per unit roughness
     from .spectra import peak_frequency
     for i, t in enumerate(TRACKS):
-        paper = {"slab60": 61.0, "slab20": 38.0, "booted": 42.0}[t]
+        paper = st.vehicle["paper_p2_frequency_Hz"][t]          # from the track file
         rows.append(_row(f"P2 frequency (receptance crossing), {t}", paper, None, st.vehicle["p2_frequency_Hz"][t], "Hz",
                          paper - 3, paper + 3, "paper §4.2, Fig. 5: |wheel| = |track| point receptance"))
         ride = st.rides[(t, "aar5")]
