@@ -116,7 +116,8 @@ def variant_designs(grid) -> dict | None:
 
 
 def _summary(result, out, files, temporary: bool) -> dict:
-    return {"variants": variant_designs(result.grid),"n_cases": len(result.grid.cases()), "n_computed": len(result.computed),
+    return {"variants": variant_designs(result.grid), "n_cases": len(result.grid.cases()),
+            "n_computed": len(result.computed),
             "n_resumed": len(result.resumed), "n_failed": len(result.failed), "failed": result.failed,
             "wall_time_s": result.wall_time_s, "executor": result.executor, "workers": result.workers,
             "grid": result.grid.spec(), "rows": result.rows,
