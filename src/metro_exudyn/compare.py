@@ -348,14 +348,11 @@ def decay_times(model, f_lo: float, f_hi: float) -> dict:
 def compare(settings: CompareSettings, progress: Callable[[str], None] | None = None) -> Comparison:
     """Run both domains for every track and compare band by band."""
     from .frequency import FrequencyModel
-    from .roughness import RoughnessSpec, default_band, open_roughness
+    from .roughness import default_band, open_spectrum
     from .track import load_track
     from .vehicle import load_vehicle
     settings.validate()
-    spec = open_roughness(settings.roughness)
-    if not isinstance(spec, RoughnessSpec):
-        raise ModelError(f"{settings.roughness}: compare needs a roughness spectrum (AAR class, corrugation, "
-                         f"spectrum CSV), not a measured profile")
+    spec = open_spectrum(settings.roughness, "compare")
     t0 = time.perf_counter()
     rides = run_rides(settings, progress)
     t_rides = time.perf_counter() - t0

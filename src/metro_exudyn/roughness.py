@@ -393,6 +393,16 @@ def open_roughness(name_or_path: str | Path) -> "RoughnessSpec | RoughnessProfil
     return load_roughness(name_or_path)
 
 
+def open_spectrum(name_or_path: str | Path, needed_by: str, otherwise: str = "") -> "RoughnessSpec":
+    """:func:`open_roughness` for a model that works on the roughness PSD: a measured profile is
+    refused in one line naming who needs the spectrum (``otherwise``: an alternative to offer)."""
+    spec = open_roughness(name_or_path)
+    if not isinstance(spec, RoughnessSpec):
+        raise ModelError(f"{name_or_path}: {needed_by} needs a roughness spectrum, not a measured profile "
+                         f"(allowed: AAR class, corrugation, 1/3-octave spectrum CSV{otherwise})")
+    return spec
+
+
 # --- realisations and profiles --------------------------------------------------------------
 
 class RoughnessProfile:

@@ -215,10 +215,11 @@ class SweepSettings:
             raise ModelError(f"--damping {self.damping} not allowed (allowed: {', '.join(DAMPING)})")
         if self.domain == "time":
             self.ride_settings((self.speed_km_per_h or 90.0) * KMH, SEED_DEFAULT).validate()
-        from .roughness import RoughnessProfile, open_roughness
-        if isinstance(open_roughness(self.roughness), RoughnessProfile) and self.domain == "frequency":
-            raise ModelError(f"--roughness {self.roughness}: a measured profile has no spectrum for the "
-                             f"frequency domain (allowed: a spectrum, or --domain time)")
+        from .roughness import open_roughness, open_spectrum
+        if self.domain == "frequency":
+            open_spectrum(self.roughness, "--domain frequency", otherwise=", or --domain time")
+        else:
+            open_roughness(self.roughness)             # the name or file must exist in either domain
 
     def ride_settings(self, speed_m_s: float, seed: int):
         return RideSettings(speed=speed_m_s, duration=self.duration, run_in=self.run_in, dt=self.dt,

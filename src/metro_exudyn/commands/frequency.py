@@ -42,15 +42,6 @@ def _tracks(text: str) -> list[str]:
     return names
 
 
-def _spectrum(roughness: str):
-    from ..roughness import RoughnessSpec, open_roughness
-    spec = open_roughness(roughness)
-    if not isinstance(spec, RoughnessSpec):
-        raise ModelError(f"{roughness}: the frequency model needs a roughness spectrum (AAR class, corrugation, "
-                         f"1/3-octave spectrum CSV), not a measured profile")
-    return spec
-
-
 def compute_track(v, track, spec, speed: float, damping: str, track_model: str, band) -> dict:
     """One track: refined response, PSDs, records; times the base-grid part."""
     t0 = time.perf_counter()
@@ -70,10 +61,10 @@ def compute_track(v, track, spec, speed: float, damping: str, track_model: str, 
 
 def compute(tracks: list[str], roughness: str = "aar5", vehicle: str = "metro_b", speed: float = 25.0,
             damping: str = "hysteretic", track_model: str = "analytical") -> dict:
-    from ..roughness import default_band
+    from ..roughness import default_band, open_spectrum
     from ..track import load_track
     from ..vehicle import load_vehicle
-    spec = _spectrum(roughness)
+    spec = open_spectrum(roughness, "the frequency model")
     v = load_vehicle(vehicle)
     band = default_band(speed)
     results = [compute_track(v, load_track(t), spec, speed, damping, track_model, band) for t in tracks]
