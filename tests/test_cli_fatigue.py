@@ -30,7 +30,9 @@ def test_json_layout(capsys, run_dir):
     code, out, err = cli(capsys, "--from", run_dir, "--json", "--scatter-records", 0)
     assert code == 0, err
     s = json.loads(out)
-    assert set(s) == {"sn_curve", "locations", "critical", "inputs"}
+    assert set(s) - {"warnings"} == {"sn_curve", "definitions", "locations", "critical", "caveat", "inputs"}
+    lo, hi = s["critical"]["life_band_km"]          # S-N scatter alone: x/÷ T_S^(m/2) = 1.25^4
+    assert lo < s["critical"]["life_km"] < hi and hi / lo == pytest.approx(1.25 ** 8)
     assert s["sn_curve"]["exponent"] == 8.0 and s["sn_curve"]["knee_cycles"] == 1e6   # spring_steel.toml
     assert len(s["locations"]) == 16 and all(set(r) == LOCATION_KEYS for r in s["locations"])
     assert {(r["axle_box"], r["spring"], r["end"]) for r in s["locations"]} == {
@@ -39,7 +41,7 @@ def test_json_layout(capsys, run_dir):
     for r in s["locations"]:
         assert r["life_km"] == pytest.approx(1 / r["damage_per_km_rainflow"])
         assert r["damage_per_km_narrow_band"] >= r["damage_per_km_dirlik"] > 0   # Rychlik (1993) bound
-    assert set(s["critical"]) == {"spring", "coils_from_end", "end", "life_km"}
+    assert set(s["critical"]) == {"spring", "coils_from_end", "end", "life_km", "life_band_km"}
     # synthetic run: largest amplitude on the inner spring's top element (midpoint 1.50 coils from the top)
     assert (s["critical"]["spring"], s["critical"]["end"]) == ("inner", "top")
     assert s["critical"]["coils_from_end"] == pytest.approx(1.50, abs=0.01)
@@ -55,10 +57,23 @@ def test_json_damage_matches_fatigue_layer(capsys, run_dir):
     s = json.loads(out)
     h = np.load(run_dir / "histories.npz")
     x = h["stress_axle3_outer_top_Pa"]
-    ref = fa.location_damage(x, 2500.0, 25.0, load_sn_curve(), residue="repeat")
+    # the spectral methods' Goodman mean: the static stress recorded in summary.json by default
+    rec = json.loads((run_dir / "summary.json").read_text())["stress_locations"]
+    static = next(r["static_MPa"] for r in rec if (r["axle_box"], r["spring"], r["end"]) == (3, "outer", "top")) * 1e6
+    ref = fa.location_damage(x, 2500.0, 25.0, load_sn_curve(), static_Pa=static, residue="repeat")
     r = next(r for r in s["locations"] if (r["axle_box"], r["spring"], r["end"]) == (3, "outer", "top"))
     assert r["damage_per_km_rainflow"] == pytest.approx(ref.damage_per_km_rainflow, rel=1e-9)
     assert r["damage_per_km_dirlik"] == pytest.approx(ref.damage_per_km_dirlik, rel=1e-9)
+    assert s["inputs"]["model"]["mean_stress"] == "static"
+    assert "summary.json" in s["inputs"]["model"]["stress_sources"]["static_stress"]
+    # --mean-stress history_mean: the history's own mean instead, recorded as such
+    code, out, _ = cli(capsys, "--from", run_dir, "--json", "--scatter-records", 0, "--residue", "repeat",
+                       "--mean-stress", "history_mean")
+    s = json.loads(out)
+    ref = fa.location_damage(x, 2500.0, 25.0, load_sn_curve(), mean_stress="history_mean", residue="repeat")
+    r = next(r for r in s["locations"] if (r["axle_box"], r["spring"], r["end"]) == (3, "outer", "top"))
+    assert r["damage_per_km_dirlik"] == pytest.approx(ref.damage_per_km_dirlik, rel=1e-9)
+    assert s["inputs"]["model"]["mean_stress"] == "history_mean"
 
 
 def test_text_and_files(capsys, run_dir, tmp_path):
@@ -140,7 +155,9 @@ def test_short_ride_json(capsys):
     code, out, err = cli(capsys, "--duration", 3, "--json", "--scatter-records", 0)
     assert code == 0, err
     s = json.loads(out)
-    assert set(s) == {"sn_curve", "locations", "critical", "inputs"} and len(s["locations"]) == 16
+    assert set(s) == {"sn_curve", "definitions", "locations", "critical", "caveat", "inputs", "warnings"}
+    assert len(s["locations"]) == 16
+    assert "shorter than one Welch segment" in s["warnings"][0] and "warning: fatigue from 1.00 s" in err
     ride = s["inputs"]["model"]["ride"]["model"]
     assert ride["settings"]["duration"] == 3.0 and ride["track"]["name"] == "slab60" and ride["roughness"] == "aar5"
     assert all(r["damage_per_km_rainflow"] > 0 for r in s["locations"])

@@ -136,7 +136,8 @@ def test_compare_cli_errors_are_one_line():
 def test_must_show_like_for_like_three_tracks():
     """Issue 6 must-show with compare's defaults (3 seeds x 10 s per track, about 1-2 min), the
     frequency model with exactly the ride's damping."""
-    c = compare(CompareSettings(tracks=("slab60", "slab20", "booted"), frequency_damping="maxwell"))
+    ride_damping = CompareSettings().damping
+    c = compare(CompareSettings(tracks=("slab60", "slab20", "booted"), frequency_damping=ride_damping))
     for q in c.summary["quantities"]:
         if q["name"] in ("inner_stress_bottom_axle1", "contact_force_wheel1"):
             assert q["max_abs_difference_dB_16_160Hz"] <= 1.5, (q["track"], q["name"])

@@ -1,4 +1,4 @@
-"""Modal track substructure for the time domain (DESIGN.md §2.3; EXUDYN_NOTES "Coupling track and wheels").
+"""Modal track substructure for the time domain (paper §3.2; docs/exudyn_notes.md §2).
 
 Rail: a finite pinned-pinned rail of length L expanded in sine modes w(x) = sum_n q_n sin(k_n x),
 k_n = n pi / L, truncated where the rail frequency with the sleepers held,
@@ -25,7 +25,7 @@ the rms of ln(eta_viscous / eta_l) over [f_1, f_2].  The rail's eta_r = 0.01 (on
 and the pads' 0.25 are each kept.  track.receptance(..., damping="viscous") is the analytical
 counterpart.
 
-Maxwell damping (the default in the ride; continuous support): every resilient layer l with a loss
+Maxwell damping (ride option ``--damping maxwell``; continuous support): every resilient layer l with a loss
 factor is written as its deformation e_l = E_l q with stiffness matrix k_l (K_l = E_l^T k_l E_l) and
 becomes a generalized Maxwell series (:mod:`metro_exudyn.parts.viscoelastic`): the equilibrium part
 r_0 K_l and, per branch j, internal coordinates z_lj (one per deformation coordinate) with
@@ -40,7 +40,7 @@ K_l K(w)/k exactly (:meth:`LinearTrack.dynamic_stiffness` with ``damping="maxwel
 frequency domain uses the very matrices Exudyn integrates.  The rail's eta_r = 0.01 stays a
 dashpot (hysteretic and viscous rail differ by <= 0.01 dB, tests/test_viscoelastic.py).
 
-Craig-Bampton form (continuous support, fixed wheels at x_c; EXUDYN_NOTES): in the rail's sine
+Craig-Bampton form (continuous support, fixed wheels at x_c; docs/exudyn_notes.md §2): in the rail's sine
 coordinates K_qq = diag(K_n + a), a = (L/2) k_p/d, M_qq = (m L/2) I.  The constraint modes
 Psi = K_qq^-1 Phi_c^T (Phi_c K_qq^-1 Phi_c^T)^-1 are expanded in STATIC_MODES sine modes, so the
 static flexibility at the wheels is that of the untruncated rail (the N kept modes alone miss
@@ -485,7 +485,7 @@ def add_to_exudyn(mbs, system: LinearTrack):
     Returns (node_number, [MarkerNodeCoordinate per wheel]): for a CraigBamptonTrack marker i
     is the rail displacement under wheel i (plain ModalTrack: no markers).  The caller must use
     the sparse solver, ``ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse``: dense
-    matrices make every residual O(n^2) (EXUDYN_NOTES)."""
+    matrices make every residual O(n^2) (docs/exudyn_notes.md §1)."""
     import exudyn as exu
     import exudyn.itemInterface as eii
 

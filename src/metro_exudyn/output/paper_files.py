@@ -1,8 +1,11 @@
-"""The paper study's figures: every figure's analogue (PNG)."""
+"""The paper study's files: every figure's analogue (PNG), report.md and summary.json."""
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
+from metro_exudyn.model.bands import rms_label
 from metro_exudyn.model.units import KMH
 from metro_exudyn.studies.paper import TRACKS, Study
 
@@ -49,7 +52,7 @@ def write_figures(st: Study, d) -> dict:
     along = {sp: (ride["records"]["stress_along_spring"][sp]["coils_from_bottom"],
                   ride["records"]["stress_along_spring"][sp]["rms_dynamic_MPa"]) for sp in ("inner", "outer")}
     stress_along_figure(d / "fig8_stress_along_spring_time_domain.png", along,
-                        f"Time domain: rms dynamic stress along the springs, axle box 1\n{case}", v.spring_set.inner.total_coils)
+                        f"Time domain: dynamic stress ({rms_label()}) along the springs, axle box 1\n{case}", v.spring_set.inner.total_coils)
     contact_psd_figure(d / "fig9_contact_force_time_domain.png", fr,
                        {t: (st.rides[(t, "aar5")]["psd"]["contact_wheel1_N2_per_Hz"], {"color": f"C{i}"})
                         for i, t in enumerate(TRACKS)},
@@ -73,4 +76,17 @@ def write_figures(st: Study, d) -> dict:
                                      color=colour))
     third_octave_roughness(d / "fig11_roughness.png", curves, st.settings.speed)
     files["Fig. 11 roughness"] = "fig11_roughness.png"
+    return files
+
+
+def write_outputs(out: Path, force: bool, st: Study, summary: dict) -> dict:
+    """The study's directory, whole or not at all: every figure, report.md (our numbers beside the
+    paper's) and summary.json with the run record.  Returns {name: file name} of the figures."""
+    from metro_exudyn.model.record import run_record
+    from metro_exudyn.output.files import staged_dir, write_json
+    from metro_exudyn.studies.paper import report_markdown
+    with staged_dir(out, force) as d:
+        files = write_figures(st, d)
+        (d / "report.md").write_text(report_markdown(st, files), encoding="utf-8")
+        write_json(d / "summary.json", {**summary, "inputs": run_record(vehicle=st.frequency["vehicle"])})
     return files

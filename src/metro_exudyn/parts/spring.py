@@ -48,6 +48,14 @@ class PaperTargets:
 
 
 @dataclass(frozen=True)
+class HelixData:
+    """What the 3-D helical-wire model needs beyond Eq. 1 (:mod:`metro_exudyn.parts.helix`)."""
+
+    free_length: float       # L0, unloaded height over the ground end faces [m]
+    youngs_modulus: float    # E of the wire [Pa]
+
+
+@dataclass(frozen=True)
 class CoilSpring:
     name: str
     wire_diameter: float     # d [m]
@@ -59,6 +67,7 @@ class CoilSpring:
     loss_factor: float       # steel hysteretic loss factor [-]
     chain: ChainParams
     paper: PaperTargets
+    helix: HelixData | None = None   # optional [<spring>.helix] table
 
     @property
     def dead_coils_per_end(self) -> float:
@@ -147,7 +156,11 @@ def set_static_stiffness(ss: SpringSet, with_pad: bool) -> float:
 
 
 def preload_share(ss: SpringSet, name: str) -> float:
-    """Static force carried by one spring under the set's preload (parallel springs) [N]."""
+    """Static force carried by one spring under the set's preload (parallel springs) [N].
+
+    Assumes both springs deflect equally under the preload (both seated at the same static height,
+    no initial gap or pre-compression difference), so the load divides as the Eq. 1 stiffnesses;
+    the paper gives only the combined 22 kN (§2.2)."""
     k_i, k_o = static_stiffness(ss.inner), static_stiffness(ss.outer)
     return ss.preload * (k_i if name == "inner" else k_o) / (k_i + k_o)
 
@@ -280,6 +293,12 @@ def _load_spring(t: Table, name: str) -> CoilSpring:
         modes_fixed_free=pt.numbers("modes_fixed_free", "Hz", gt=0, increasing=True),
     )
     pt.done()
+    helix = None
+    ht = t.table("helix", default=None)
+    if ht is not None:
+        helix = HelixData(free_length=ht.quantity("free_length", "m", gt=0),
+                          youngs_modulus=ht.quantity("youngs_modulus", "Pa", gt=0))
+        ht.done()
     d = t.quantity("wire_diameter", "m", gt=0)
     D = t.quantity("coil_diameter", "m", gt=0)
     if not d < D:
@@ -293,7 +312,7 @@ def _load_spring(t: Table, name: str) -> CoilSpring:
         shear_modulus=t.quantity("shear_modulus", "Pa", gt=0),
         density=t.quantity("density", "kg/m^3", gt=0),
         loss_factor=t.quantity("loss_factor", "1", ge=0, lt=1),
-        chain=chain, paper=paper,
+        chain=chain, paper=paper, helix=helix,
     )
     t.done()
     return spring

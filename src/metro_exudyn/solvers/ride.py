@@ -1,7 +1,7 @@
 """The coupled time-domain ride: vehicle + spring chains + modal track + Hertz contact (paper §4).
 
 Wheels stand still on the finite modal rail and the roughness is pulled through under them at the
-running speed, as in the paper's model (EXUDYN_NOTES "Fixed wheels, roughness pulled through").
+running speed, as in the paper's model (docs/exudyn_notes.md §2).
 Wheel i sees the profile at s_i(t) = v t - (x_1 - x_i): the leading wheel first.  The roughness is
 faded in over the first half of the run-in (cosine ramp) and the whole run-in is discarded.
 
@@ -57,10 +57,11 @@ class RideSettings:
     newton_relative_tolerance: float = 1e-4   # 2 Newton iterations per step; 1e-6 (3) changes
                                               # the spring forces by < 1e-5 of their rms
     coupling: str = "fixed"         # "moving": the vehicle travels over discrete supports (ride_moving.py)
-    damping: str = "maxwell"        # loss factors of track layers, pad and bush: Maxwell series
-                                    # (models/damping/maxwell.toml) or "viscous" c = eta k / w_ref;
-                                    # the moving vehicle (ride_moving.py) integrates the viscous form
+    damping: str = "viscous"        # loss factors of track layers, pad and bush: "viscous" c = eta k / w_ref
+                                    # or "maxwell" series (models/damping/maxwell.toml); the moving
+                                    # vehicle (ride_moving.py) integrates the viscous form
                                     # (recorded as info["damping"])
+    spring_model: str = "chain"     # "helix": Craig-Bampton helical-wire springs (assembly/helix_set.py)
 
     def validate(self) -> None:
         if not self.speed > 0:
@@ -79,8 +80,14 @@ class RideSettings:
             raise ModelError(f"contact model '{self.contact}' not allowed (allowed: {', '.join(CONTACT_MODELS)})")
         if self.damping not in DAMPING_MODELS:
             raise ModelError(f"damping model '{self.damping}' not allowed (allowed: {', '.join(DAMPING_MODELS)})")
+        if self.damping == "maxwell" and self.spring_model != "chain":
+            raise ModelError(f"damping 'maxwell' with spring model '{self.spring_model}' not allowed "
+                             "(allowed: damping 'viscous' for the helix springs)")
         if self.coupling not in COUPLINGS:
             raise ModelError(f"coupling '{self.coupling}' not allowed (allowed: {', '.join(COUPLINGS)})")
+        if self.spring_model not in ("chain", "helix") or (self.spring_model == "helix" and self.coupling != "fixed"):
+            raise ModelError(f"--spring-model {self.spring_model} not allowed with coupling {self.coupling} "
+                             "(allowed: chain; helix with fixed wheels)")
         ratio = 1.0 / (self.dt * self.output_rate)
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             raise ModelError(f"output rate {self.output_rate:g} Hz must divide 1/dt = {1 / self.dt:g} Hz")
@@ -117,7 +124,8 @@ def build_ride(mbs, vehicle: Vehicle, track_model, settings: RideSettings, wheel
     from metro_exudyn.assembly.track_modal import add_to_exudyn
     from metro_exudyn.parts.viscoelastic import default_maxwell_settings
     maxwell = default_maxwell_settings() if settings.damping == "maxwell" else None
-    items = build_vehicle(mbs, vehicle, wheels_fixed=False, gravity=True, maxwell=maxwell)
+    items = build_vehicle(mbs, vehicle, wheels_fixed=False, gravity=True, spring_model=settings.spring_model,
+                          maxwell=maxwell)
     x_rail = track_model.centred(vehicle.wheel_x)
     cb = track_model.craig_bampton(x_rail)
     if maxwell is not None:
@@ -271,17 +279,22 @@ def _postprocess(vehicle, track_model, profile, settings, h: RideHandles, mbs, Q
         P = np.array([linear_stiffness(vehicle.hertz_constant, w) for w in wheel_loads])[None, :] * delta
     u0 = q_static[wheel_idx] - q_static[rail_idx]
     P0 = hertz_force(vehicle.hertz_constant, d0 - u0)
+    info = {"ode2_coordinates": n_full, "track_coordinates": h.n_track,
+            "damping": "viscous" if settings.coupling == "moving" else settings.damping,
+            **({"maxwell": maxwell_record(vehicle, track_model)} if settings.damping == "maxwell"
+               and settings.coupling != "moving" else {})}
+    if settings.spring_model == "helix":   # reduced helix coordinates of axle box 1 (analysis/helix_ride.py)
+        ssi = h.items.spring_sets[0]
+        info["helix"] = {"items": ssi, **{name: {"q_static": q_static[column[ssi.coordinate_indices(mbs, name)]],
+                                                 "dq": dQ[:, column[ssi.coordinate_indices(mbs, name)]]}
+                                          for name in ssi.helices}}
     return RideResult(
         settings=settings, vehicle=vehicle, track=track_model, t=t,
         segment_forces=seg, static_segment_forces=seg_static,
         contact_force=P, static_contact_force=np.asarray(P0),
         roughness_at_wheels=r, wheel_displacement=dQ[:, wheel_idx],
         frame_displacement=dQ[:, frames], arm_rotation=dQ[:, arms],
-        wall_time_s=wall, simulated_time_s=settings.duration,
-        info={"ode2_coordinates": n_full, "track_coordinates": h.n_track,
-              "damping": "viscous" if settings.coupling == "moving" else settings.damping,
-              **({"maxwell": maxwell_record(vehicle, track_model)} if settings.damping == "maxwell"
-                 and settings.coupling != "moving" else {})},
+        wall_time_s=wall, simulated_time_s=settings.duration, info=info,
     )
 
 
@@ -322,14 +335,15 @@ def roughness_profile(roughness, vehicle: Vehicle, settings: RideSettings):
 
 def simulate(track="slab60", roughness="aar5", vehicle="metro_b", settings: RideSettings | None = None,
              progress=None) -> RideResult:
-    """Load the named (or file) models, realise the roughness and run the ride."""
+    """Load the named (or file) models, realise the roughness and run the ride.  ``track`` and
+    ``vehicle`` may also be loaded models (e.g. with ``--set`` overrides applied)."""
     from metro_exudyn.assembly.track_modal import ModalTrack
-    from metro_exudyn.parts.track import load_track
+    from metro_exudyn.parts.track import Track, load_track
     from metro_exudyn.parts.vehicle import load_vehicle
     settings = settings or RideSettings()
     settings.validate()
-    v = load_vehicle(vehicle)
-    t = load_track(track)
+    v = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
+    t = track if isinstance(track, Track) else load_track(track)
     profile, spec, band = roughness_profile(roughness, v, settings)
     if settings.coupling == "moving":   # ring rail on point supports, moving frame (ride_moving.py)
         from metro_exudyn.assembly.ring_track import moving_model

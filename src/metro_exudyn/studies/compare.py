@@ -1,4 +1,4 @@
-"""Time domain against frequency domain, band by band (paper §3-4; DESIGN.md §2.6).
+"""Time domain against frequency domain, band by band (paper §3-4).
 
 Both domains run on the same model description, roughness spectrum and speed; the stress and
 contact-force PSDs are compared in the IEC 61260-1 one-third-octave bands 5-200 Hz.
@@ -11,7 +11,7 @@ Modes
   sinc^4(dx / lambda), frequency.roughness_psd).  What is left is the causal damping element
   against the hysteretic one (none with frequency_damping = the ride's), the time-domain
   estimation error and the time integration.
-- ``model-form``: the default ride (Hertz contact, Maxwell damping, finite modal track) against the
+- ``model-form``: the default ride (Hertz contact, its damping, finite modal track) against the
   paper's frequency model (hysteretic damping, infinite Timoshenko rail, linearised contact).  The
   band differences are split into steps with the frequency model alone:
   damping model (the ride's - hysteretic, infinite track), finite track (modal - infinite, the
@@ -53,13 +53,15 @@ from metro_exudyn.analysis.spectra import (
     third_octave_levels,
     to_dB,
 )
+from metro_exudyn.analysis.trust import band_verdict
 from metro_exudyn.model.config import ModelError
+from metro_exudyn.model.record import run_record
 from metro_exudyn.model.units import KMH
 from metro_exudyn.studies.executor import execute
 
 MODES = ("like-for-like", "model-form")
 BANDS_HZ = (5.0, 200.0)                 # compared 1/3-octave band centres (nominal)
-CHECK_BAND_HZ = (16.0, 160.0)           # must-show band range (issue 6)
+CHECK_BAND_HZ = (16.0, 160.0)           # bands the agreement is stated for (README 'Time domain against frequency domain')
 PEAK_SEARCH_HZ = (50.0, 70.0)           # "the peak near 60 Hz" (paper §4.2)
 PAPER_TRACK_RATIOS = {"slab60_to_booted": 1.5, "slab60_to_slab20": 2.0}   # paper §4.2
 TRACK_RATIO_DEFINITION = (
@@ -120,7 +122,7 @@ class CompareSettings:
     confidence: float = 0.95
     profile_interpolation: str = "cubic"    # how the ride reads its realisation (the ride's own: cubic;
                                             # linear leaves images near v/dx that the contact picks up)
-    damping: str = "maxwell"                # the ride's (RideSettings.damping)
+    damping: str = "viscous"                # the ride's (RideSettings.damping default)
     frequency_damping: str | None = None    # like-for-like frequency model; None: hysteretic (the paper's)
 
     def validate(self) -> None:
@@ -469,5 +471,8 @@ def compare(settings: CompareSettings, progress: Callable[[str], None] | None = 
         for key, r, spectra in (("time_domain", rt, ratios_t), ("frequency_domain", rf, ratios_f)):
             if r:
                 summary["track_ratios_at_peak"][key]["order_largest_first"] = track_order_at_peak(spectra, r["band_center_Hz"])
+    for q in summary["quantities"]:
+        q["verdict"] = band_verdict(q["bands"], CHECK_BAND_HZ)
+    summary["inputs"] = run_record(seed=None, settings=settings)
     cmp.summary = summary
     return cmp

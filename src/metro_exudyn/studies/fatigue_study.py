@@ -1,19 +1,66 @@
 """Fatigue of a ride (paper §4; rainflow and spectral damage, life) as one result dictionary."""
 from __future__ import annotations
 
+import math
+
 from metro_exudyn.analysis import fatigue as fa
 from metro_exudyn.analysis import ride_fatigue as rfat
-from metro_exudyn.model.record import to_jsonable
+from metro_exudyn.analysis import trust as trust_checks
+from metro_exudyn.analysis.spectra import welch_equivalent_averages
+from metro_exudyn.model.bands import RMS_DEFINITION
+from metro_exudyn.model.bands import WELCH_SEGMENT_S as PSD_SEGMENT_S
+from metro_exudyn.model.config import ModelError
+from metro_exudyn.model.record import run_record, to_jsonable
 from metro_exudyn.parts.spring import SPRING_NAMES
 
 SCATTER_TOTAL_S = 3200.0   # cap of the synthetic record time per location (cost), see --scatter-records
 
 
+def check_options(annual_km: float, scatter_records: int) -> None:
+    """ModelError unless annual_km > 0 and scatter_records is 0 or >= 2."""
+    if not (math.isfinite(annual_km) and annual_km > 0):
+        raise ModelError(f"--annual-km: {annual_km:g} km not allowed (allowed: > 0)")
+    if scatter_records < 0 or scatter_records == 1:
+        raise ModelError(f"--scatter-records: {scatter_records} not allowed (allowed: 0 or >= 2)")
+
+
+def ride_inputs(res) -> dict:
+    """The run record of the ride a fatigue analysis starts from (as the ride's summary.json records it)."""
+    from metro_exudyn.analysis.ride_summary import roughness_source
+    return run_record(seed=res.settings.seed, settings=res.settings, vehicle=res.vehicle, track=res.info["track"],
+                      roughness=res.info["roughness"], roughness_band_m=res.info["roughness_band_m"],
+                      **roughness_source(res))
+
+
+def ride_stress(track="slab60", roughness="aar5", vehicle="metro_b", settings=None) -> tuple[rfat.RideStress, dict]:
+    """Run a ride and return its stresses and run record (ModelError on bad input or divergence)."""
+    from metro_exudyn.solvers.ride import RideSettings, simulate
+    settings = settings or RideSettings()
+    settings.validate()
+    try:
+        res = simulate(track, roughness, vehicle, settings)
+    except RuntimeError as e:
+        raise ModelError(str(e)) from None
+    return rfat.stress_from_result(res), ride_inputs(res)
+
+
+def fatigue_inputs(rs: rfat.RideStress, ride: dict, sn_curve: str, residue: str, annual_km: float,
+                   mean_stress: str = "static") -> dict:
+    """The run record of a fatigue analysis: the ride's record, the S-N curve, the options and
+    where the static stresses and the spring set came from."""
+    return run_record(seed=rs.case.get("seed"), ride=ride, sn_curve=str(sn_curve), residue=residue,
+                      mean_correction="goodman", mean_stress=mean_stress, annual_km=annual_km,
+                      stress_sources=dict(rs.provenance))
+
+
 def analyse(rs: rfat.RideStress, sn, *, residue: str = "half", annual_km: float = fa.ANNUAL_KM_DEFAULT,
-            scatter_records: int = 0) -> dict:
-    """Everything the command reports (plain data; JSON-ready apart from numpy arrays)."""
-    records = rfat.location_records(rs, sn, residue=residue, annual_km=annual_km)
-    along = rfat.damage_along_springs(rs, sn, residue=residue)
+            scatter_records: int = 0, mean_stress: str = "static") -> dict:
+    """Everything the command reports (plain data; JSON-ready apart from numpy arrays).
+
+    ``mean_stress``: the Goodman mean of the spectral methods, ``"static"`` (the ride's static
+    solution, default) or ``"history_mean"`` (:func:`metro_exudyn.analysis.fatigue.goodman_mean`)."""
+    records = rfat.location_records(rs, sn, residue=residue, annual_km=annual_km, mean_stress=mean_stress)
+    along = rfat.damage_along_springs(rs, sn, residue=residue, mean_stress=mean_stress)
     crit = rfat.critical_position(along, rs, annual_km)
     worst = max(records, key=lambda r: r["damage_per_km_rainflow"])
     key = (worst["axle_box"], worst["spring"], worst["end"])
@@ -22,29 +69,54 @@ def analyse(rs: rfat.RideStress, sn, *, residue: str = "half", annual_km: float 
     if scatter_records:
         n = max(20, min(scatter_records, int(SCATTER_TOTAL_S / rs.duration_s)))
         keys = [(crit.axle_box, s, e) for s in SPRING_NAMES for e in ("bottom", "top")]
-        scatter = rfat.location_scatter(rs, sn, keys, n_records=n, residue=residue)
-    return {"records": records, "pooled": rfat.pooled_comparison(records), "along": along, "critical": crit,
-            "field": rfat.field_comparison(crit, along), "matrix_location": key, "cycles": cycles,
-            "scatter": scatter}
+        scatter = rfat.location_scatter(rs, sn, keys, n_records=n, residue=residue, mean_stress=mean_stress)
+    out = {"records": records, "pooled": rfat.pooled_comparison(records), "along": along, "critical": crit,
+           "field": rfat.field_comparison(crit, along), "matrix_location": key, "cycles": cycles,
+           "scatter": scatter, "mean_stress": mean_stress, "provenance": dict(rs.provenance)}
+    out["trust"] = trust(out, rs, sn)
+    return out
+
+
+def trust(a: dict, rs: rfat.RideStress, sn) -> dict:
+    """How far to trust the lives: the caveat, the 10-90 % band of the critical life (S-N scatter and,
+    if measured, the record's sampling scatter at the critical axle box, spring and end) and the
+    record-length warnings."""
+    c = a["critical"]
+    sc = a["scatter"].get((c.axle_box, c.spring, c.end))
+    band = trust_checks.life_band(c.life_km, sn.strength_scatter_range, sn.exponent,
+                                  *((sc.dirlik_to_rainflow_p10, sc.dirlik_to_rainflow_p90) if sc else (None, None)))
+    k = max(1, 1 + (rs.n_samples - round(PSD_SEGMENT_S * rs.fs_Hz)) // round(PSD_SEGMENT_S * rs.fs_Hz / 2))
+    nper = min(rs.n_samples, round(PSD_SEGMENT_S * rs.fs_Hz))
+    n_avg = welch_equivalent_averages(k, nper, nper // 2)
+    shortest = min(a["field"]["shortest_life_km"].values())
+    warnings = (trust_checks.spectra_record_warnings(rs.duration_s, n_avg, PSD_SEGMENT_S)
+                + trust_checks.fatigue_record_warnings(rs.duration_s, rs.distance_km, shortest))
+    return {"caveat": trust_checks.FATIGUE_CAVEAT, "critical_life_band_km": band,
+            "record_scatter_measured": sc is not None, "warnings": warnings}
 
 
 def json_summary(a: dict, sn, inputs: dict) -> dict:
     """The --json layout: sn_curve, locations, critical, inputs."""
     c = a["critical"]
-    return {"sn_curve": sn.summary(),
+    return {"sn_curve": sn.summary(), "definitions": {"rms_dynamic": RMS_DEFINITION},
             "locations": [{k: r[k] for k in rfat.JSON_LOCATION_KEYS} for r in a["records"]],
-            "critical": {"spring": c.spring, "coils_from_end": c.coils_from_end, "end": c.end, "life_km": c.life_km},
+            "critical": {"spring": c.spring, "coils_from_end": c.coils_from_end, "end": c.end, "life_km": c.life_km,
+                         **({"life_band_km": [a["trust"]["critical_life_band_km"]["low_km"],
+                                              a["trust"]["critical_life_band_km"]["high_km"]]} if "trust" in a else {})},
+            **({"caveat": a["trust"]["caveat"]} if "trust" in a else {}),
             "inputs": inputs}
 
 
-def full_summary(a: dict, sn, inputs: dict, args) -> dict:
+def full_summary(a: dict, sn, inputs: dict, residue: str = "half", annual_km: float = fa.ANNUAL_KM_DEFAULT) -> dict:
     """Everything (written to --out as fatigue_summary.json)."""
     return to_jsonable({
         **json_summary(a, sn, inputs),
-        "options": {"residue": args.residue, "mean_correction": "goodman", "annual_km": args.annual_km,
-                    "welch_segment_s": rfat.PSD_SEGMENT_S},
+        "options": {"residue": residue, "mean_correction": "goodman", "annual_km": annual_km,
+                    "welch_segment_s": rfat.PSD_SEGMENT_S, "spectral_mean_stress": a["mean_stress"],
+                    "static_stress_source": a["provenance"].get("static_stress"),
+                    "spring_set_source": a["provenance"].get("spring_set")},
         "location_details": a["records"], "pooled_over_axle_boxes": a["pooled"],
-        "critical_details": a["critical"], "field_comparison": a["field"],
+        "critical_details": a["critical"], "field_comparison": a["field"], "trust": a["trust"],
         "record_scatter": [{"axle_box": k[0], "spring": k[1], "end": k[2], **to_jsonable(v)}
                            for k, v in a["scatter"].items()],
         "along_spring": [{"axle_box": s.axle_box, "spring": s.spring, "coils_from_bottom": s.coils_from_bottom,

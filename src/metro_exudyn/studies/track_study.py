@@ -47,3 +47,17 @@ def track_result(track, frequency_Hz, wheel_receptance, wheel_x=WHEEL_X) -> dict
         "modal_size": {"rail_length_m": modal.length, "cutoff_frequency_Hz": track.modal.cutoff_frequency,
                        "n_modes": modal.n_modes, "n_coordinates": cb.n_coordinates, "nnz": cb.nnz},
     }
+
+
+def summary(results: dict, frequency_Hz, unsprung_mass: float | None) -> dict:
+    """The command's --json document: static stiffness, P2 and the receptances of every track."""
+    return {"tracks": {name: {
+        "static_stiffness_N_per_m": r["static_stiffness_N_per_m"],
+        "p2_frequency_Hz": r["p2_frequency_Hz"],
+        "unsprung_mass_kg": unsprung_mass,
+        "receptance": {"frequency_Hz": frequency_Hz,
+                       "analytical_point_abs_m_per_N": np.abs(r["analytical"]),
+                       "analytical_point_phase_rad": np.angle(r["analytical"]),
+                       "modal_point_abs_m_per_N": np.abs(r["modal"]),
+                       "analytical_transfer_abs_m_per_N": {k: np.abs(v) for k, v in r["transfer"].items()}},
+    } for name, r in results.items()}}

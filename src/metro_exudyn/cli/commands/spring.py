@@ -11,11 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from metro_exudyn.model.record import run_record
-from metro_exudyn.output.files import check_out_dir, staged_dir, write_csv, write_json
+from metro_exudyn.output.files import check_out_dir
+from metro_exudyn.output.spring_files import write_calibration, write_characterisation
 from metro_exudyn.parts.spring import SPRING_NAMES, load_spring_set
-from metro_exudyn.studies.chain_calibration import calibrate_spring, toml_snippet
-from metro_exudyn.studies.spring_study import BOUNDARIES, _calibration_block, _characterise, _pct
+from metro_exudyn.studies.spring_study import BOUNDARIES, _calibration_block, _characterise, _pct, calibrate
 
 
 def add_arguments(parser):
@@ -23,6 +22,13 @@ def add_arguments(parser):
                         help="spring-set model name (models/springs/) or TOML file")
     parser.add_argument("--calibrate", action="store_true",
                         help="rerun the chain calibration; print fitted values and a TOML snippet")
+    parser.add_argument("--spring-model", choices=("chain", "helix"), default="chain",
+                        help="chain (default) or the 3-D helical-wire model; '--model helix' is short for "
+                             "'--spring-model helix' on the default spring set")
+    parser.add_argument("--reference", choices=("paper", "helix"), default="paper",
+                        help="with --calibrate: fit the chain to the paper's FE modes or to the helix model's")
+    parser.add_argument("--variant", default=None, metavar="NAME",
+                        help="spring design variant (parts/variants.py), e.g. high_surge")
 
 
 
@@ -34,10 +40,12 @@ def add_arguments(parser):
 
 
 def _text(ss, summary, dyn, reports) -> str:
+    from metro_exudyn.output.headers import model_file
     st = summary["static_stiffness_N_per_m"]
     paper = {"inner": ss.inner.paper.static_stiffness, "outer": ss.outer.paper.static_stiffness,
              "set": ss.paper_set_stiffness, "set_with_pad": ss.paper_set_with_pad_stiffness}
-    lines = [f"Spring set {Path(ss.source).name}: static stiffness (Eq. 1, Eqs. 3-6) vs paper §2.2/2.4",
+    lines = [f"Spring set {model_file(ss.source, Path(ss.source).stem)}: static stiffness (Eq. 1, Eqs. 3-6) "
+             "vs paper §2.2/2.4",
              f"  {'':14s}{'model kN/m':>12s}{'paper kN/m':>12s}{'error':>10s}"]
     for k, v in st.items():
         lines.append(f"  {k:14s}{v / 1e3:12.1f}{paper[k] / 1e3:12.1f}{_pct(v, paper[k]):>10s}")
@@ -65,10 +73,8 @@ def _text(ss, summary, dyn, reports) -> str:
 
 
 def _run_calibration(ss, out, force):
-    fits = {n: calibrate_spring(ss.spring(n)) for n in SPRING_NAMES}
-    reports = {n: r for n, (_, r) in fits.items()}
-    snippet = "\n\n".join(toml_snippet(p, r) for p, r in fits.values())
-    summary = {"calibration": _calibration_block(reports), "toml_snippet": snippet}
+    summary, fits = calibrate(ss)
+    snippet = summary["toml_snippet"]
     lines = ["Chain calibration (least squares to the paper's fixed-fixed and fixed-free modes):"]
     for n, (p, r) in fits.items():
         cur = ss.spring(n).chain
@@ -82,29 +88,28 @@ def _run_calibration(ss, out, force):
     lines.append(f"  all modes: rms {100 * summary['calibration']['rms_rel_error_all_modes']:.2f} %")
     lines.append(f"TOML for {ss.source} (not written; paste to update):\n{snippet}")
     if out is not None:
-        with staged_dir(out, force) as d:
-            write_json(d / "summary.json", {**summary, "run_record": run_record(spring_set=ss)})
-            (d / "chain_calibration.toml").write_text(snippet + "\n", encoding="utf-8")
+        write_calibration(out, force, ss, summary, snippet)
     return summary, "\n".join(lines)
 
 
 def run(args):
-    ss = load_spring_set(args.model)
+    helix = args.spring_model == "helix" or args.model == "helix"
+    ss = load_spring_set("primary_set" if args.model == "helix" else args.model)
+    if args.variant:
+        from metro_exudyn.parts.variants import apply_variant
+        ss = apply_variant(args.variant, ss)
     out = check_out_dir(args.out, args.force)
+    if args.calibrate and args.reference == "helix":
+        from metro_exudyn.cli.commands.spring_helix import run_helix_calibration
+        return run_helix_calibration(ss, out, args.force)
+    if helix and not args.calibrate:
+        from metro_exudyn.cli.commands.spring_helix import run_helix
+        return run_helix(ss, out, args.force)
     if args.calibrate:
         return _run_calibration(ss, out, args.force)
     summary, dyn, reports = _characterise(ss)
     text = _text(ss, summary, dyn, reports)
     if out is not None:
-        from metro_exudyn.output.figures.spring import plot_dynamic_stiffness
-        with staged_dir(out, args.force) as d:
-            write_json(d / "summary.json", {**summary, "calibration": _calibration_block(reports),
-                                            "run_record": run_record(spring_set=ss)})
-            cols = {"frequency_Hz": dyn["inner"].frequency_Hz}
-            for c, dk in dyn.items():
-                for k in ("k11", "k22", "k12"):
-                    cols[f"{c}_{k}_abs_N_per_m"] = np.abs(getattr(dk, k))
-            write_csv(d / "dynamic_stiffness.csv", cols)
-            plot_dynamic_stiffness(dyn, ss, d / "fig3_dynamic_stiffness.png")
-        text += f"\nwrote {out}/summary.json, dynamic_stiffness.csv, fig3_dynamic_stiffness.png"
+        files = write_characterisation(out, args.force, ss, summary, dyn, _calibration_block(reports))
+        text += f"\nwrote {out}/" + ", ".join(files)
     return summary, text

@@ -1,8 +1,9 @@
 """`metro-exudyn vehicle`: static loads, modes below 200 Hz, wheel receptance and P2 per track."""
 from __future__ import annotations
 
-from metro_exudyn.model.record import run_record
-from metro_exudyn.output.files import staged_dir, write_csv, write_json
+from pathlib import Path
+
+from metro_exudyn.output.vehicle_files import write_outputs
 from metro_exudyn.studies.vehicle_study import compute
 
 
@@ -12,21 +13,20 @@ def add_arguments(parser):
                         help="damping model of the receptances (default: the paper's hysteretic)")
 
 
-
-
 def _text(s: dict) -> str:
+    from metro_exudyn.output.headers import model_file
     st = s["static"]
-    lines = ["Vehicle (one side) — static loads on rigid supports",
+    lines = [f"Vehicle (one side) {model_file(s.get('vehicle_file'), s.get('vehicle_name'))} — static loads on rigid supports",
              "  spring-set load [kN]: " + ", ".join(f"{x / 1e3:.2f}" for x in st["spring_set_load_N"]) + "  (paper: 22)",
              "  wheel load [kN]:      " + ", ".join(f"{x / 1e3:.2f}" for x in st["wheel_load_N"]),
              f"  sum of wheel loads {sum(st['wheel_load_N']) / 1e3:.3f} kN, modelled weight {st['modelled_weight_N'] / 1e3:.3f} kN",
-             "Modes below 200 Hz (wheels on a rigid track):"]
+             "Damped modes below 200 Hz (wheels on a rigid track; natural frequency, damping ratio):"]
     last = None
     for m in s["modes"]:
         if last and m["name"] == last["name"] and abs(m["frequency_Hz"] - last["frequency_Hz"]) < 0.5:
             continue
         arm = m["arm_rotation_energy_share"]
-        lines.append(f"  {m['frequency_Hz']:8.2f} Hz  {m['name']}"
+        lines.append(f"  {m['frequency_Hz']:8.2f} Hz  zeta {m['damping_ratio']:5.3f}  {m['name']}"
                      + (f" (radial arms rotating: {100 * arm:.0f} % of the kinetic energy)"
                         if arm >= 0.1 and m["name"] != "radial-arm rotation" else ""))
         last = m
@@ -42,12 +42,8 @@ def run(args):
     check_out_dir(args.out, args.force)
     s = compute(args.vehicle, args.damping)
     v = s.pop("_vehicle")
+    s["vehicle_file"], s["vehicle_name"] = v.source, str(args.vehicle)
     if args.out:
-        with staged_dir(args.out, args.force) as d:
-            write_json(d / "summary.json", {**s, "inputs": run_record(vehicle=v)})
-            w = s["wheel_receptance"]
-            write_csv(d / "wheel_receptance.csv", {"frequency_Hz": w["frequency_Hz"],
-                                                   "point_abs_m_per_N": w["point_abs_m_per_N"],
-                                                   "point_phase_rad": w["point_phase_rad"]})
+        write_outputs(Path(args.out), args.force, s, v)
         s["files"] = {"summary": str(args.out) + "/summary.json"}
     return s, _text(s)
