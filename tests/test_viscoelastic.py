@@ -13,6 +13,7 @@ from metro_exudyn.assembly.track_modal import ModalTrack, add_to_exudyn
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.track import load_track, receptance
 from metro_exudyn.parts.viscoelastic import (
+    ANCHOR_OMEGA,
     MaxwellSeries,
     constant_loss_storage_rise,
     default_maxwell_settings,
@@ -42,9 +43,16 @@ def cbs():
 # --- the series and its fit -----------------------------------------------------------------
 
 def test_one_branch_closed_form():
-    """K/k = r0 + r i w tau / (1 + i w tau): at w tau = 1 storage r0 + r/2, loss modulus r/2."""
+    """K/k = r0 + r i w tau / (1 + i w tau): at w tau = 1 storage r0 + r/2, loss modulus r/2.
+    The integrated branch carries the 0.01 Hz static anchor: exactly r tau p^2 / (tau p^2 + p +
+    tau w_a^2), within 1e-4 of the plain Maxwell branch above 1 Hz."""
     s = MaxwellSeries(0.1, 0.7, (0.4,), (50.0,))
-    assert s.factor(50.0) == pytest.approx(0.7 + 0.2 + 0.2j, rel=1e-12)
+    tau, p = 1 / (2 * np.pi * 50.0), 2j * np.pi * 50.0
+    assert s.factor(50.0) == pytest.approx(0.7 + 0.4 * tau * p**2 / (tau * p**2 + p + tau * ANCHOR_OMEGA**2), rel=1e-12)
+    assert abs(s.factor(50.0) - (0.7 + 0.2 + 0.2j)) < 1e-7
+    for f in (1.0, 5.0, 300.0):
+        plain = 0.7 + 0.4 * 1j * f / 50.0 / (1 + 1j * f / 50.0)
+        assert abs(s.factor(f) / plain - 1) < 1e-4
     assert s.factor(0.0) == pytest.approx(0.7)
     assert s.factor(1e9) == pytest.approx(1.1, rel=1e-6)
     k0, kj, cj = s.spring_and_dashpot(1e6)
@@ -145,7 +153,19 @@ def test_track_against_hysteretic_model(cbs, name, limit_dB):
     assert np.sqrt(np.mean(mx**2)) < np.sqrt(np.mean(visc**2))
 
 
-def test_exudyn_integrates_the_massless_internal_coordinates(cbs):
+@pytest.mark.parametrize("name", NAMES)
+def test_maxwell_track_is_stable(cbs, name):
+    """Every eigenvalue of the Maxwell track (the ride's cut-off split) decays.  Before the
+    positive (Schur) split, booted had real eigenvalues of +36..+43 1/s: the internal
+    coordinates grew x8 every 0.05 s in the ride until Newton stalled."""
+    mx = cbs[name].maxwell_system()
+    m, d, k = (a.toarray() for a in (mx.mass, mx.damping, mx.stiffness))
+    n = m.shape[0]
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
+    assert np.linalg.eigvals(a).real.max() < 0.0
+
+
+def test_exudyn_integrates_the_internal_coordinates(cbs):
     """Harmonic force on the slab60 Maxwell track in Exudyn (generalised-alpha, dt 2e-4 s): the
     steady amplitude under the wheel equals |H(f)| of the same matrices within 0.3 %."""
     mx = cbs["slab60"].maxwell_system()

@@ -8,12 +8,20 @@ The series (:mod:`metro_exudyn.parts.viscoelastic`) K(w) = k (r_0 + sum_j r_j i 
     a --[r_j k]-- z_j --[dashpot r_j k tau_j]-- b    one branch per j, z_j a massless inner point
 
 The branches of every connector go into one ``ObjectGenericODE2`` over a ``NodeGenericODE2`` of
-inner-point coordinates and the vehicle nodes they act on (their vertical displacement is linear in
-the node coordinates: y + x_local phi for a body point, as in the frequency domain's maps).  With
-energy 1/2 k_j (z_j - a)^2 and dissipation 1/2 c_j (b' - z_j')^2 the matrices are symmetric and
-sparse, and the inner coordinates are massless first-order rows (c_j z_j' + k_j z_j = k_j a + c_j b'),
-like the modal track's.  One object instead of a connector and a mass per branch: 108 small Exudyn
-items for the default vehicle cost as much per step as the whole modal track (measured).
+branch coordinates and the vehicle nodes they act on (their vertical displacement is linear in
+the node coordinates: y + x_local phi for a body point, as in the frequency domain's maps).  Each
+branch is carried as w_j with w_j' = s_j, the stretch of its spring r_j k: the branch force
+r_j k s_j acts along the connector's deformation d = b - a, and c_j s_j' + k_j s_j = c_j d'
+becomes the regular second-order row
+
+    c_j w_j'' + k_j w_j' + c_j w_a^2 w_j = c_j d q'
+
+(mass c_j, so the generalised-alpha integrator sees no massless row; the 0.01 Hz anchor w_a only
+keeps w_j defined in the static solve).  Written with z_j, the massless inner point, the
+first-order rows made generalised-alpha's velocities and accelerations of z_j grow without bound
+(x8 every 0.05 s on booted), until Newton stalled.  One object instead of a connector and a mass
+per branch: 108 small Exudyn items for the default vehicle cost as much per step as the whole
+modal track (measured).
 """
 from __future__ import annotations
 
@@ -22,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from metro_exudyn.parts.viscoelastic import MaxwellSeries
+from metro_exudyn.parts.viscoelastic import ANCHOR_OMEGA, MaxwellSeries
 
 
 @dataclass
@@ -33,7 +41,7 @@ class MaxwellBranches:
     (or rotation) is sum weight * q[node, coordinate]."""
 
     branches: list = field(default_factory=list)   # (upper terms, lower terms, k_j, c_j)
-    node: int | None = None                        # NodeGenericODE2 of the inner points
+    node: int | None = None                        # NodeGenericODE2 of the branch coordinates w_j
     object: int | None = None
 
     def add(self, upper, lower, stiffness: float, series: MaxwellSeries) -> list[int]:
@@ -63,20 +71,24 @@ class MaxwellBranches:
             offset[nd] = col
             col += coordinates_per_node[nd]
         n = col
+        M = sp.lil_matrix((n, n))
         K = sp.lil_matrix((n, n))
         D = sp.lil_matrix((n, n))
         for j, (upper, lower, k, c) in enumerate(self.branches):
-            a = np.zeros(n)
-            b = np.zeros(n)
+            d = np.zeros(n)   # the connector's deformation b - a
             for nd, ic, w in upper:
-                a[offset[int(nd)] + ic] += w
+                d[offset[int(nd)] + ic] -= w
             for nd, ic, w in lower:
-                b[offset[int(nd)] + ic] += w
-            ez = np.zeros(n)
-            ez[j] = 1.0
-            da, db = ez - a, b - ez   # spring stretch z - a, dashpot stretch b - z
-            K += k * sp.lil_matrix(np.outer(da, da))
-            D += c * sp.lil_matrix(np.outer(db, db))
+                d[offset[int(nd)] + ic] += w
+            cols = np.flatnonzero(d)
+            # w_j' = s_j, the branch spring's stretch: force k s_j along d, and
+            # c w_j'' + k w_j' + c w_a^2 w_j = c d q'   (c s' + k s = c d', the anchor w_a: statics)
+            M[j, j] = c
+            K[j, j] = c * ANCHOR_OMEGA**2
+            D[j, j] = k
+            for col in cols:
+                D[col, j] += k * d[col]
+                D[j, col] -= c * d[col]
 
         def container(matrix):
             mc = exu.MatrixContainer()
@@ -88,11 +100,11 @@ class MaxwellBranches:
                                                     initialCoordinates_t=[0.0] * n_int,
                                                     numberOfODE2Coordinates=n_int))
         self.object = mbs.AddObject(eii.ObjectGenericODE2(
-            nodeNumbers=[self.node, *used], massMatrix=container(sp.csr_matrix((n, n))),
+            nodeNumbers=[self.node, *used], massMatrix=container(M),
             stiffnessMatrix=container(K), dampingMatrix=container(D),
             visualization=eii.VObjectGenericODE2(show=False)))
         return self.object
 
     def coordinate_index(self, mbs, branch: int) -> int:
-        """ODE2 index of a branch's inner coordinate (after Assemble)."""
+        """ODE2 index of a branch's coordinate w_j (after Assemble; its velocity is the spring stretch)."""
         return mbs.GetNodeODE2Index(self.node) + branch

@@ -28,17 +28,19 @@ counterpart.
 Maxwell damping (ride option ``--damping maxwell``; continuous support): every resilient layer l with a loss
 factor is written as its deformation e_l = E_l q with stiffness matrix k_l (K_l = E_l^T k_l E_l) and
 becomes a generalized Maxwell series (:mod:`metro_exudyn.parts.viscoelastic`): the equilibrium part
-r_0 K_l and, per branch j, internal coordinates z_lj (one per deformation coordinate) with
+r_0 K_l and, per branch j, one coordinate w_lj per strain coordinate U^T e (k_l = U U^T: the
+arrow-shaped k_l factors without fill-in, so each row couples to a few coordinates).  w' = s is
+the branch spring's strain:
 
-    force on q:  r_j E_l^T k_l (E_l q - z_lj),     internal:  r_j tau_j k_l z_lj' + r_j k_l (z_lj - E_l q) = 0,
+    force on q:  r_j E_l^T U s_lj,     internal:  r_j tau_j w_lj'' + r_j w_lj' + r_j tau_j w_a^2 w_lj = r_j tau_j U^T E_l q',
 
-written in the strain coordinates of k_l = U U^T (U^T z instead of z: k_l becomes the identity,
-and the arrow-shaped k_l factors without fill-in, so each internal row couples to a few
-coordinates; a sparse LU then fills in 3x less than with k_l itself), massless first-order rows of
-the same ObjectGenericODE2.  Eliminating z gives back
-K_l K(w)/k exactly (:meth:`LinearTrack.dynamic_stiffness` with ``damping="maxwell"``), so the
-frequency domain uses the very matrices Exudyn integrates.  The rail's eta_r = 0.01 stays a
-dashpot (hysteretic and viscous rail differ by <= 0.01 dB, tests/test_viscoelastic.py).
+a regular second-order row (mass r_j tau_j; the 0.01 Hz anchor w_a only fixes w in the static
+solve).  Eliminating w gives back K_l K(w)/k exactly (:meth:`LinearTrack.dynamic_stiffness` with
+``damping="maxwell"``), so the frequency domain uses the very matrices Exudyn integrates.  The
+stiff modes above ``track_mode_cutoff`` keep the Schur complement of the layer as spring and
+dashpot (a positive split: the plain sub-blocks left an indefinite static stiffness on booted,
+whose modes grew at 36-43 1/s until Newton stalled).  The rail's eta_r = 0.01 stays a dashpot
+(hysteretic and viscous rail differ by <= 0.01 dB, tests/test_viscoelastic.py).
 
 Craig-Bampton form (continuous support, fixed wheels at x_c; docs/exudyn_notes.md §2): in the rail's sine
 coordinates K_qq = diag(K_n + a), a = (L/2) k_p/d, M_qq = (m L/2) I.  The constraint modes
@@ -63,7 +65,7 @@ import scipy.sparse.linalg as spla
 
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.track import SUPPORT_TYPES, Track, damping_factor, rail_damping, whole_bays
-from metro_exudyn.parts.viscoelastic import MaxwellSettings, default_maxwell_settings
+from metro_exudyn.parts.viscoelastic import ANCHOR_OMEGA, MaxwellSettings, default_maxwell_settings
 
 # Sine modes for the Craig-Bampton constraint modes: their static flexibility at the wheels then
 # misses < 1e-4 of the untruncated rail's (the residual falls as 1/N once shear dominates).
@@ -117,33 +119,44 @@ class LinearTrack:
         n = self.n_coordinates
         k_qq = sp.csr_matrix((n, n))
         d_qq = sp.csr_matrix((n, n))
-        coupling, internal_rows, internal_k, internal_d = [], [], [], []
+        coupling, internal_rows, internal_k, internal_d, internal_m = [], [], [], [], []
         keep = np.flatnonzero(self.block_frequencies() <= settings.track_mode_cutoff_Hz)
         for (name, k_layer, eta), (e_full, k_full) in zip(self.layers, self.deformations):
             if name == "rail" or eta <= 0.0:
                 k_qq = k_qq + k_layer
                 d_qq = d_qq + (eta / w_ref) * k_layer
                 continue
-            # deformations of the coordinates below the cut-off carry the Maxwell series; those of
-            # the stiffer modes above it (quasi-static in the band) keep an elastic part with a dashpot
-            e, k_def = e_full[keep], k_full[keep][:, keep]
-            maxwell_part = e.T @ k_def @ e
+            # deformations of the coordinates below the cut-off carry the Maxwell series, the stiffer
+            # modes above it (quasi-static in the band) an elastic part with a dashpot.  The split
+            # k_full = S^T S + Schur keeps both parts positive: S = U^T e_k + U^-1 k_kd e_d (k_kk =
+            # U U^T), Schur = k_dd - k_dk k_kk^-1 k_kd.  (The plain sub-blocks k_kk and the rest
+            # left the cross terms k_kd in an indefinite rest: on booted the Maxwell track's static
+            # stiffness had a negative eigenvalue, modes growing at 36-43 1/s.)
             drop = np.setdiff1d(np.arange(k_full.shape[0]), keep)
-            e_hi = e_full[drop]
-            k_qq = k_qq + k_layer - maxwell_part
-            d_qq = d_qq + (eta / w_ref) * (e_hi.T @ k_full[drop][:, drop] @ e_hi)
+            k_full = sp.csr_matrix(k_full)
+            u = _reverse_cholesky(k_full[keep][:, keep])
+            x = spla.spsolve_triangular(u.tocsr(), k_full[keep][:, drop].toarray(), lower=False)
+            x[np.abs(x) < 1e-14 * max(np.abs(x).max(initial=0.0), 1e-300)] = 0.0
+            strain = (u.T @ e_full[keep] + sp.csr_matrix(x) @ e_full[drop]).tocsr()
+            schur = k_full[drop][:, drop].toarray() - x.T @ x
+            rest = e_full[drop].T @ sp.csr_matrix(schur) @ e_full[drop]
+            maxwell_part = strain.T @ strain
+            k_qq = k_qq + rest
+            d_qq = d_qq + (eta / w_ref) * rest
             series = settings.series(eta)
-            k_qq = k_qq + (series.equilibrium_ratio + sum(series.branch_ratios)) * maxwell_part
-            strain = (_reverse_cholesky(k_def).T @ e).tocsr()   # k_def = U U^T: deformation U^T e q
+            k_qq = k_qq + series.equilibrium_ratio * maxwell_part
             for r, tau in zip(series.branch_ratios, series.relaxation_times):
-                coupling.append(-r * strain.T)
-                internal_rows.append(-r * strain)
-                internal_k.append(r * sp.identity(strain.shape[0]))
-                internal_d.append(r * tau * sp.identity(strain.shape[0]))
-        n_int = sum(b.shape[0] for b in internal_k)
-        stiffness = sp.bmat([[k_qq, sp.hstack(coupling)], [sp.vstack(internal_rows), sp.block_diag(internal_k)]])
-        damping = sp.block_diag([d_qq, sp.block_diag(internal_d)])
-        mass = sp.block_diag([self.mass, sp.csr_matrix((n_int, n_int))])
+                # internal w with w' = s, the branch-spring strain: force r U^T s on q, and
+                # r tau w'' + r w' + r tau w_a^2 w = r tau (U^T e) q'
+                eye = sp.identity(strain.shape[0])
+                coupling.append(r * strain.T)
+                internal_rows.append(-r * tau * strain)
+                internal_k.append(r * tau * ANCHOR_OMEGA**2 * eye)
+                internal_d.append(r * eye)
+                internal_m.append(r * tau * eye)
+        stiffness = sp.block_diag([k_qq, sp.block_diag(internal_k)])
+        damping = sp.bmat([[d_qq, sp.hstack(coupling)], [sp.vstack(internal_rows), sp.block_diag(internal_d)]])
+        mass = sp.block_diag([self.mass, sp.block_diag(internal_m)])
         return MaxwellTrack(base=self, settings=settings, mass=sp.csr_matrix(mass),
                             stiffness=sp.csr_matrix(stiffness), damping=sp.csr_matrix(damping))
 

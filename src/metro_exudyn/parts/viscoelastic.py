@@ -41,6 +41,19 @@ from metro_exudyn.model.config import read_toml, resolve_model_file
 
 _FIT_POINTS = 160        # log-spaced frequencies the fit constrains (more change t by < 1e-3)
 _BISECTION_TOL = 1e-4    # on the relative error t
+# The time integration carries each branch as w with w' = s (the branch spring's strain), a
+# regular second-order row tau w'' + w' + tau w_a^2 w = tau d' (d the element's deformation);
+# the anchor w_a only keeps w defined in a static solve (0.01 Hz: K(w) moves by < 1e-4 above 1 Hz)
+ANCHOR_OMEGA = 2.0 * math.pi * 0.01   # [rad/s]
+
+
+def branch_response(frequency_Hz, branch_frequencies_Hz) -> np.ndarray:
+    """s / d of each branch as integrated (anchor included): tau p^2 / (tau p^2 + p + tau w_a^2),
+    p = i w, shape (..., n_branches); -> i w tau / (1 + i w tau) for w >> w_a."""
+    f = np.asarray(frequency_Hz, dtype=float)[..., None]
+    tau = 1.0 / (2.0 * np.pi * np.asarray(branch_frequencies_Hz, dtype=float))
+    p = 2j * np.pi * f
+    return tau * p * p / (tau * p * p + p + tau * ANCHOR_OMEGA**2)
 
 
 @dataclass(frozen=True)
@@ -65,10 +78,10 @@ class MaxwellSeries:
     def factor(self, frequency_Hz) -> np.ndarray:
         """Complex stiffness per nominal stiffness, K(w) / k (same shape as ``frequency_Hz``)."""
         f = np.asarray(frequency_Hz, dtype=float)
-        x = 1j * f[..., None] / np.asarray(self.branch_frequencies_Hz, dtype=float)
         if self.n_branches == 0:
             return np.full(f.shape, self.equilibrium_ratio, dtype=complex)
-        return self.equilibrium_ratio + (x / (1.0 + x)) @ np.asarray(self.branch_ratios, dtype=float)
+        return self.equilibrium_ratio + branch_response(f, self.branch_frequencies_Hz) @ np.asarray(
+            self.branch_ratios, dtype=float)
 
     def storage_ratio(self, frequency_Hz) -> np.ndarray:
         """Storage stiffness per nominal stiffness, Re K / k."""
@@ -132,8 +145,7 @@ def fit_maxwell(loss_factor: float, band_Hz=(5.0, 300.0), n_branches: int = 3,
         return MaxwellSeries(float(loss_factor), 1.0, (), (), (f1, f2))
     fj = np.geomspace(f1, f2, n_branches) if n_branches > 1 else np.array([math.sqrt(f1 * f2)])
     f = np.geomspace(f1, f2, _FIT_POINTS)
-    x = 1j * f[:, None] / fj[None, :]
-    basis = np.column_stack([np.ones(len(f)), x / (1.0 + x)])
+    basis = np.column_stack([np.ones(len(f)), branch_response(f, fj)])
     lo, hi = 0.0, 1.0
     best = _feasible(loss_factor, hi, basis, storage_weight)
     if best is None:

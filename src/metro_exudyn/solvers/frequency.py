@@ -130,6 +130,7 @@ class _VehicleOperator:
     O_wheel: np.ndarray         # 4 x n_red
     O_seg: np.ndarray           # n_seg_total x n_red
     slices: dict                # (axle, spring) -> slice into O_seg rows
+    O_vel: np.ndarray | None = None   # n_seg_total x n_red: velocity part of the compression
 
     @classmethod
     def build(cls, lv: LinearVehicle, damping: str) -> "_VehicleOperator":
@@ -149,13 +150,17 @@ class _VehicleOperator:
             raise ValueError(f"damping must be one of {DAMPING_MODELS}")
         N = lin.N
         O_wheel = N[lv.wheel_index, :]
-        rows, slices, i0 = [], {}, 0
+        rows, vrows, slices, i0 = [], [], {}, 0
+        velocity_rows = getattr(lv.maps, "velocity_rows", {})
         for key, R in lv.maps.rows.items():
             rows.append(R @ N)
+            # Maxwell pad (no dashpot): its branch forces k s_j, s_j = w_j', join the compression
+            vrows.append(velocity_rows[key] @ N if key in velocity_rows else np.zeros_like(rows[-1]))
             slices[key] = slice(i0, i0 + R.shape[0])
             i0 += R.shape[0]
         O_seg = np.vstack(rows) if rows else np.zeros((0, N.shape[1]))
-        return cls(lin.M, K, D, O_wheel.T.copy(), O_wheel, O_seg, slices)
+        O_vel = np.vstack(vrows) if vrows else np.zeros((0, N.shape[1]))
+        return cls(lin.M, K, D, O_wheel.T.copy(), O_wheel, O_seg, slices, O_vel)
 
     def respond(self, frequency_Hz) -> tuple[np.ndarray, np.ndarray]:
         """(H_v [f, 4, 4] wheel receptance, C [f, n_seg_total, 4] segment compression per wheel force)."""
@@ -171,6 +176,8 @@ class _VehicleOperator:
             q = np.linalg.solve(Z, np.broadcast_to(self.B, (len(idx), n, 4)))
             Hv[idx] = self.O_wheel @ q
             C[idx] = self.O_seg @ q
+            if self.O_vel is not None and np.any(self.O_vel):
+                C[idx] += 1j * w[:, None, None] * (self.O_vel @ q)
         return Hv, C
 
 

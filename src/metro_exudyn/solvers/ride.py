@@ -226,19 +226,21 @@ def run_ride(vehicle: Vehicle, track_model, profile: Callable, settings: RideSet
     ss.timeIntegration.newton.useModifiedNewton = True
     ss.timeIntegration.newton.relativeTolerance = settings.newton_relative_tolerance
     ss.timeIntegration.generalizedAlpha.spectralRadius = settings.spectral_radius
-    # moving: massless coupling rows, maxwell: massless internal coordinates make M singular; the
-    # static start has zero accelerations
-    ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = not moving and settings.damping != "maxwell"
+    # moving: massless coupling rows make M singular; the static start has zero accelerations
+    ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = not moving
     t_wall = time.perf_counter()
     printing = exu.config.printToConsole
     exu.config.printToConsole = False          # Exudyn's own failure banner would pollute --json
     try:
-        ok = mbs.SolveDynamic(ss)
+        solver = exu.MainSolverImplicitSecondOrder()   # what SolveDynamic runs; keeps its Newton counters
+        ok = solver.SolveSystem(mbs, ss)
     except Exception as e:  # Exudyn raises on Newton failure / non-finite values
         raise RuntimeError(_divergence_message(state["k"], settings, r_steps, str(e))) from None
     finally:
         exu.config.printToConsole = printing
     wall = time.perf_counter() - t_wall
+    newton = {"newton_iterations": int(solver.it.newtonStepsCount), "jacobian_updates": int(solver.it.newtonJacobiCount),
+              "rejected_modified_newton_steps": int(solver.it.rejectedModifiedNewtonSteps), "steps": n_steps}
     if ok is False:
         raise RuntimeError(_divergence_message(state["k"], settings, r_steps, "solver returned failure"))
     if n_steps % every == 0:
@@ -246,8 +248,10 @@ def run_ride(vehicle: Vehicle, track_model, profile: Callable, settings: RideSet
     if not np.all(np.isfinite(Q)):
         bad = int(np.argmax(~np.all(np.isfinite(Q), axis=1)))
         raise RuntimeError(_divergence_message(bad * every, settings, r_steps, "non-finite coordinates"))
-    return _postprocess(vehicle, track_model, profile, settings, h, mbs, Q, Qd, t_rec, wheel_loads, wall,
-                        seg_static)
+    res = _postprocess(vehicle, track_model, profile, settings, h, mbs, Q, Qd, t_rec, wheel_loads, wall,
+                       seg_static)
+    res.info["newton"] = newton
+    return res
 
 
 def _postprocess(vehicle, track_model, profile, settings, h: RideHandles, mbs, Q, Qd, t_rec, wheel_loads,

@@ -6,7 +6,7 @@ coordinates (``SegmentMaps``), used identically on time histories and on frequen
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import exudyn as exu
 import numpy as np
@@ -48,6 +48,8 @@ class SegmentMaps:
     damping: dict[tuple[int, str], np.ndarray]     # per-segment viscous damping [N s/m], (n_seg,)
     loss_factor: dict[tuple[int, str], float]
     objects: dict[tuple[int, str], list[int]]      # Exudyn connectors, top first
+    # Maxwell pad: force += stiffness * (V qd), V picking the branch velocities w_j' = s_j
+    velocity_rows: dict[tuple[int, str], np.ndarray] = field(default_factory=dict)
 
     def forces(self, key, q: np.ndarray, qd: np.ndarray | None = None) -> np.ndarray:
         """Segment compression forces [N] from displacements q[..., n_full] (and velocities qd)
@@ -56,19 +58,22 @@ class SegmentMaps:
         F = (q @ R.T) * self.stiffness[key]
         if qd is not None:
             F = F + (qd @ R.T) * self.damping[key]
+            if key in self.velocity_rows:
+                F = F + (qd @ self.velocity_rows[key].T) * self.stiffness[key]
         return F
 
     def on_columns(self, columns) -> "SegmentMaps":
         """The same maps acting on the coordinates ``columns`` only (q[..., len(columns)]): a ride
         keeps just the coordinates it records.  Every column a map uses must be among them."""
         columns = np.asarray(columns)
-        rows = {}
-        for key, R in self.rows.items():
-            dropped = np.delete(R, columns, axis=1)
-            if np.any(dropped != 0.0):
-                raise ValueError(f"segment map {key} uses coordinates outside the given columns")
-            rows[key] = R[:, columns]
-        return replace(self, rows=rows)
+        def keep(maps):
+            out = {}
+            for key, R in maps.items():
+                if np.any(np.delete(R, columns, axis=1) != 0.0):
+                    raise ValueError(f"segment map {key} uses coordinates outside the given columns")
+                out[key] = R[:, columns]
+            return out
+        return replace(self, rows=keep(self.rows), velocity_rows=keep(self.velocity_rows))
 
     def static_forces(self, mbs) -> dict:
         """Exudyn's connector forces in the current (static) state, key -> [n_seg] [N]."""
@@ -96,7 +101,7 @@ def _vertical(mbs, items: VehicleItems, marker_or_node, n_full, is_node: bool) -
 def segment_maps(mbs, items: VehicleItems) -> SegmentMaps:
     """Compression maps of every chain segment and pad (after Assemble and finish_point_maps)."""
     n_full = mbs.systemData.ODE2Size()
-    rows, stiff, damp, loss, objs = {}, {}, {}, {}, {}
+    rows, stiff, damp, loss, objs, velocity_rows = {}, {}, {}, {}, {}, {}
     ss = items.vehicle.spring_set
     for a, ssi in enumerate(items.spring_sets):
         top = _vertical(mbs, items, ssi.top_marker, n_full, False)
@@ -114,19 +119,18 @@ def segment_maps(mbs, items: VehicleItems) -> SegmentMaps:
             loss[(a, name)] = ss.spring(name).loss_factor
             objs[(a, name)] = list(ssi.segment_objects[name])
         pad_row = bot - seat
-        if ssi.pad_branches:   # Maxwell pad: equilibrium spring + branch springs seat -> inner point
-            pad_row = ssi.pad_equilibrium_stiffness * (bot - seat)
+        if ssi.pad_branches:   # Maxwell pad: equilibrium spring + branch forces k_j s_j, s_j = w_j'
+            pad_row = ssi.pad_equilibrium_stiffness / ssi.pad_stiffness * (bot - seat)
+            v_row = np.zeros(n_full)
             for j, k in ssi.pad_branches:
-                inner = np.zeros(n_full)
-                inner[items.maxwell_branches.coordinate_index(mbs, j)] = 1.0
-                pad_row = pad_row + k * (inner - seat)
-            pad_row = pad_row / ssi.pad_stiffness
+                v_row[items.maxwell_branches.coordinate_index(mbs, j)] = k / ssi.pad_stiffness
+            velocity_rows[(a, "pad")] = np.array([v_row])
         rows[(a, "pad")] = np.array([pad_row])
         stiff[(a, "pad")] = np.array([ssi.pad_stiffness])
         damp[(a, "pad")] = np.array([ssi.pad_damping])
         loss[(a, "pad")] = ss.pad.loss_factor
         objs[(a, "pad")] = [ssi.pad_object]
-    return SegmentMaps(rows, stiff, damp, loss, objs)
+    return SegmentMaps(rows, stiff, damp, loss, objs, velocity_rows)
 
 
 @dataclass

@@ -38,7 +38,7 @@ def add_arguments(parser):
     parser.add_argument("--output-rate", type=float, default=RideSettings.output_rate, help="recorded samples/s [Hz]")
     parser.add_argument("--contact", default="hertz", choices=("hertz", "linear"),
                         help="Hertz (default) or linearised contact (like-for-like with the frequency model)")
-    parser.add_argument("--damping", default="maxwell", choices=("maxwell", "viscous"),
+    parser.add_argument("--damping", default=RideSettings.damping, choices=("maxwell", "viscous"),
                         help="loss factors as Maxwell series (default) or viscous dashpots c = eta k / w_ref")
     parser.add_argument("--moving", action="store_true",
                         help="vehicle moves over discretely supported track (sleeper passing)")
