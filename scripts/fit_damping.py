@@ -4,10 +4,14 @@ per loss factor of the default models the fitted generalized Maxwell series (equ
 branch ratios and relaxation frequencies), its largest storage and loss-factor errors over the fit
 band against the hysteretic k (1 + i eta), the constant-loss (Kramers-Kronig) storage rise over the
 band, and the ride's modal track (Maxwell layers) against the paper's hysteretic infinite rail over
-10-300 Hz, beside the viscous dashpots'.  Usage: python scripts/fit_damping.py [--json]."""
+10-300 Hz, beside the viscous dashpots'.  ``--search``: the fit's own knobs (fit band, storage
+weight) on a grid, ranked by the largest track-receptance error over the three tracks (what the
+issue measures).  Usage: python scripts/fit_damping.py [--json] [--search]."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import itertools
 import json
 
 import numpy as np
@@ -28,8 +32,12 @@ def _db(a, b):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--search", action="store_true", help="grid of fit bands and storage weights, ranked")
     a = ap.parse_args()
     ms = default_maxwell_settings()
+    if a.search:
+        search(ms)
+        return
     v = load_vehicle()
     etas = {"rubber pad (spring set)": v.spring_set.pad.loss_factor, "arm bush": v.bush_loss_factor}
     for name in TRACKS:
@@ -77,6 +85,29 @@ def main() -> None:
         print(f"  {name:7s} maxwell max {m['max_abs_dB']:.2f} dB at {m['at_Hz']:.0f} Hz, rms {m['rms_dB']:.2f} dB "
               f"({row['maxwell_track_coordinates']} coordinates) | viscous max {vv['max_abs_dB']:.2f} dB at "
               f"{vv['at_Hz']:.0f} Hz, rms {vv['rms_dB']:.2f} dB")
+
+
+def search(ms) -> None:
+    """Fit band and storage weight on a grid: the largest |dB| of the ride's modal track against
+    the hysteretic infinite rail (10-300 Hz, point receptance under wheel 1) over the three tracks."""
+    v = load_vehicle()
+    f = np.geomspace(10.0, 300.0, 90)
+    cases = {}
+    for name in TRACKS:
+        t = load_track(name)
+        mt = ModalTrack.from_track(t)
+        cases[name] = (mt.craig_bampton(mt.centred(v.wheel_x)), receptance(t, f, 0.0, "hysteretic"))
+    rows = []
+    for f1, f2, w in itertools.product((2.0, 5.0, 10.0, 20.0), (200.0, 300.0, 400.0), (1.0, 2.0, 3.0, 5.0, 8.0)):
+        trial = dataclasses.replace(ms, fit_band_Hz=(f1, f2), storage_weight=w)
+        err = {n: float(np.abs(_db(cb.maxwell_system(trial).wheel_receptance(f)[:, 0, 0], h)).max())
+               for n, (cb, h) in cases.items()}
+        rows.append((max(err.values()), f1, f2, w, err))
+    rows.sort(key=lambda r: r[0])
+    print(f"{'fit band [Hz]':>14s} {'weight':>6s} {'worst [dB]':>10s}  " + "  ".join(f"{n:>7s}" for n in TRACKS))
+    for worst, f1, f2, w, err in rows:
+        mark = "  <- models/damping/maxwell.toml" if (f1, f2) == tuple(ms.fit_band_Hz) and w == ms.storage_weight else ""
+        print(f"{f1:6g}-{f2:<7g} {w:6g} {worst:10.2f}  " + "  ".join(f"{err[n]:7.2f}" for n in TRACKS) + mark)
 
 
 if __name__ == "__main__":

@@ -120,3 +120,26 @@ def test_default_wheel_is_the_vehicle_and_gives_the_papers_p2(capsys):
     for name, paper in (("slab60", 61.0), ("slab20", 38.0), ("booted", 42.0)):
         assert s[name]["unsprung_mass_kg"] is None
         assert abs(s[name]["p2_frequency_Hz"] - paper) <= 3.0, (name, s[name]["p2_frequency_Hz"])
+
+
+def test_modal_column_follows_damping_option():
+    """Issue 18 must-show 1 with the command's own JSON: `track --damping maxwell` puts the
+    ride's Maxwell track in modal_point_abs_m_per_N; against the analytical (hysteretic)
+    receptance over 10-300 Hz it misses by less than the viscous modal track on every track
+    (measured 2.77 / 1.69 / 2.50 dB against 7.5 / 4.1 / 4.1 dB)."""
+    out = {}
+    for damping in ("viscous", "maxwell"):
+        r = subprocess.run([sys.executable, "-m", "metro_exudyn.cli", "track", "--wheel", "mass", "--json",
+                            "--damping", damping], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        out[damping] = json.loads(r.stdout)["tracks"]
+    for name in NAMES:
+        err = {}
+        for damping, tracks in out.items():
+            rec = tracks[name]["receptance"]
+            f = np.array(rec["frequency_Hz"])
+            band = (f >= 10) & (f <= 300)
+            err[damping] = np.abs(20 * np.log10(np.array(rec["modal_point_abs_m_per_N"])[band]
+                                                / np.array(rec["analytical_point_abs_m_per_N"])[band])).max()
+        assert err["maxwell"] < err["viscous"], (name, err)
+        assert err["maxwell"] < 2.9, (name, err)

@@ -111,5 +111,6 @@ def ride_summary(res) -> dict:
             "analysed_s": len(res.t) / res.fs, "analysed_km": res.settings.speed * len(res.t) / res.fs / 1e3,
             "sim_seconds_per_wall_second": res.simulated_time_s / wall,
             **({"moving": res.info["moving"]} if "moving" in res.info else {}),   # ride_moving.moving_info
+            **({"newton": res.info["newton"]} if "newton" in res.info else {}),   # iterations, Jacobian updates
             **{k: s[k] for k in ("stress_locations", "contact", "stress_along_spring")},
             "_psd": s["psd"], "welch": s["welch"], "definitions": {"rms_dynamic": RMS_DEFINITION}}

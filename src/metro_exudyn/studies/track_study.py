@@ -24,14 +24,21 @@ def _peaks(f, a):
     return sorted(((float(f[j]), float(a[j])) for j in i), key=lambda p: -p[1])
 
 
-def track_result(track, frequency_Hz, wheel_receptance, wheel_x=WHEEL_X) -> dict:
-    """Everything the command reports for one track (plain numbers and arrays)."""
+CHECK_BAND_HZ = (10.0, 300.0)   # modal track against the paper's hysteretic receptance
+
+
+def track_result(track, frequency_Hz, wheel_receptance, wheel_x=WHEEL_X, damping: str = "viscous") -> dict:
+    """Everything the command reports for one track (plain numbers and arrays).  ``damping``: the
+    modal track's, as the ride integrates it ("viscous" dashpots or "maxwell" series)."""
     f = np.asarray(frequency_Hz, dtype=float)
     a = receptance(track, f)
     modal = ModalTrack.from_track(track)
     cb = modal.craig_bampton(modal.centred(wheel_x))
-    a_modal = cb.wheel_receptance(f)[:, 0, 0]
+    a_viscous_modal = cb.wheel_receptance(f)[:, 0, 0]
+    a_modal = cb.maxwell_system().wheel_receptance(f)[:, 0, 0] if damping == "maxwell" else a_viscous_modal
     a_viscous = receptance(track, f, damping="viscous")
+    band = (f >= CHECK_BAND_HZ[0]) & (f <= CHECK_BAND_HZ[1])
+    modal_vs_hyst = 20 * np.log10(np.abs(a_modal[band]) / np.abs(a[band]))
     x = np.asarray(wheel_x, dtype=float)
     distances = (x[1] - x[0], x[2] - x[0])
     return {
@@ -42,7 +49,10 @@ def track_result(track, frequency_Hz, wheel_receptance, wheel_x=WHEEL_X) -> dict
         "modal": a_modal,
         "transfer": {f"{d:g}": receptance(track, f, d) for d in distances},
         "peaks": _peaks(f, np.abs(a)),
-        "modal_error_dB": float(np.max(np.abs(20 * np.log10(np.abs(a_modal) / np.abs(a_viscous))))),
+        "modal_damping": damping,
+        "modal_vs_hysteretic_max_dB": float(np.max(np.abs(modal_vs_hyst))),
+        "modal_vs_hysteretic_at_Hz": float(f[band][np.argmax(np.abs(modal_vs_hyst))]),
+        "modal_error_dB": float(np.max(np.abs(20 * np.log10(np.abs(a_viscous_modal) / np.abs(a_viscous))))),
         "viscous_vs_hysteretic_dB": float(np.max(np.abs(20 * np.log10(np.abs(a_viscous) / np.abs(a))))),
         "modal_size": {"rail_length_m": modal.length, "cutoff_frequency_Hz": track.modal.cutoff_frequency,
                        "n_modes": modal.n_modes, "n_coordinates": cb.n_coordinates, "nnz": cb.nnz},

@@ -1,7 +1,8 @@
 """`metro-exudyn track`: track receptances, static stiffness and P2 frequency per track (paper Fig. 5).
 
 Analytical receptances are the paper's model (infinite Timoshenko rail, hysteretic damping); the
-modal column is the Craig-Bampton substructure handed to Exudyn (viscous damping), evaluated from
+modal column is the Craig-Bampton substructure handed to Exudyn (viscous damping, or with
+``--damping maxwell`` the generalized Maxwell series of the ride's option), evaluated from
 its own matrices at the first wheel.  The wheel receptance is the vehicle model's own point
 receptance (``--wheel vehicle``, default; paper Fig. 5) or a pure unsprung mass (``--wheel mass``).
 P2 is the receptance crossing at which wheel and track resonate (vehicle_response.p2_frequency;
@@ -25,6 +26,9 @@ def add_arguments(parser):
     parser.add_argument("--vehicle", default="metro_b", help="vehicle model name or TOML file (--wheel vehicle)")
     parser.add_argument("--unsprung-mass", type=float, default=900.0, metavar="KG",
                         help="unsprung mass per wheel with --wheel mass [kg] (default 900)")
+    parser.add_argument("--damping", default="viscous", choices=("viscous", "maxwell"),
+                        help="the modal track's loss factors as the ride integrates them: viscous dashpots "
+                             "(default, the ride's default) or Maxwell series (ride --damping maxwell)")
 
 
 
@@ -60,7 +64,8 @@ def run(args, wheel_receptance=None):
     out = check_out_dir(args.out, args.force)
     tracks = [load_track(n) for n in names]
     f = FREQUENCY_HZ
-    results = {t.name: track_result(t, f, wheel_receptance) for t in tracks}
+    damping = getattr(args, "damping", "viscous")
+    results = {t.name: track_result(t, f, wheel_receptance, damping=damping) for t in tracks}
 
     summary = track_study.summary(results, f, mass)
 
@@ -88,4 +93,7 @@ def _text(results, wheel_label) -> str:
                      f"{m['n_coordinates']} coordinates, nnz M/K/D = {m['nnz']['mass']}/{m['nnz']['stiffness']}/"
                      f"{m['nnz']['damping']}; max error {r['modal_error_dB']:.2f} dB; viscous vs hysteretic "
                      f"model form up to {r['viscous_vs_hysteretic_dB']:.1f} dB")
+    for name, r in results.items():
+        lines.append(f"  {name}: modal track ({r['modal_damping']}) vs analytical (hysteretic), 10-300 Hz: "
+                     f"max {r['modal_vs_hysteretic_max_dB']:.2f} dB at {r['modal_vs_hysteretic_at_Hz']:.0f} Hz")
     return "\n".join(lines)
