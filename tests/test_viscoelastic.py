@@ -109,10 +109,12 @@ def test_track_internal_coordinates_equal_the_condensed_series(cbs, name):
     assert np.abs(cb.maxwell_system(everything).wheel_receptance(f) - h).max() < 1e-9 * np.abs(h).max()
 
 
-@pytest.mark.parametrize("name, limit_dB", [("slab60", 0.15), ("slab20", 0.15), ("booted", 0.8)])
+@pytest.mark.parametrize("name, limit_dB", [("slab60", 0.01), ("slab20", 0.01), ("booted", 0.05)])
 def test_track_mode_cutoff_costs_little(cbs, name, limit_dB):
-    """Coordinates above the cut-off keep a dashpot: the wheel receptance moves by less than the
-    stated amount (models/damping/maxwell.toml) against all-Maxwell over 10-300 Hz."""
+    """Coordinates above the cut-off keep the layer's Schur complement as spring and dashpot: the
+    wheel receptance moves by less than the stated amount (models/damping/maxwell.toml; measured
+    0.004 / 0.0015 / 0.027 dB, 0.12 / 0.12 / 0.7 dB with the earlier indefinite split) against
+    all-Maxwell over 10-300 Hz."""
     cb = cbs[name]
     f = np.geomspace(10, 300, 120)
     d = _db(cb.maxwell_system().wheel_receptance(f)[:, 0, 0], cb.wheel_receptance(f, "maxwell")[:, 0, 0])
@@ -136,13 +138,13 @@ def test_rail_damping_form_does_not_matter():
         assert np.abs(_db(viscous_rail, ref)).max() < 0.02
 
 
-@pytest.mark.parametrize("name, limit_dB", [("slab60", 2.9), ("slab20", 1.8), ("booted", 3.4)])
+@pytest.mark.parametrize("name, limit_dB", [("slab60", 2.9), ("slab20", 1.8), ("booted", 2.6)])
 def test_track_against_hysteretic_model(cbs, name, limit_dB):
     """Issue 18 Must-show 1, measured: the ride's modal track (Maxwell layers) against the paper's
     hysteretic infinite rail, 10-300 Hz.  Not the 1 dB asked for (the Kramers-Kronig limit of
     any causal pad, see test above), but a smaller largest and rms error than the viscous
-    dashpots' (measured with the vehicle's wheels, scripts/fit_damping.py: 2.69 / 1.61 / 3.17 dB
-    against 7.57 / 4.13 / 4.08 dB)."""
+    dashpots' (measured with the vehicle's wheels, scripts/fit_damping.py: 2.77 / 1.61 / 2.50 dB
+    against 7.57 / 4.13 / 4.08 dB; booted 3.17 dB with the earlier indefinite cut-off split)."""
     t, cb = load_track(name), cbs[name]
     f = np.geomspace(10, 300, 300)
     hyst = receptance(t, f, 0.0, "hysteretic")

@@ -37,7 +37,7 @@ def add_arguments(parser):
                       help="default ride (Hertz) against the paper's frequency model (hysteretic, infinite track)")
     parser.set_defaults(mode="like-for-like")
     parser.add_argument("--damping", default=DEFAULTS.damping, choices=("maxwell", "viscous"),
-                        help="the ride's loss-factor elements: Maxwell series (default) or viscous dashpots")
+                        help="the ride's loss-factor elements: viscous dashpots (default) or Maxwell series")
     parser.add_argument("--frequency-damping", default=None, choices=("hysteretic", "maxwell", "viscous"),
                         help="like-for-like: the frequency model's damping (default hysteretic, the paper's; "
                              "maxwell or viscous: exactly what the ride integrates)")

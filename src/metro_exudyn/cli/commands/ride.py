@@ -39,7 +39,7 @@ def add_arguments(parser):
     parser.add_argument("--contact", default="hertz", choices=("hertz", "linear"),
                         help="Hertz (default) or linearised contact (like-for-like with the frequency model)")
     parser.add_argument("--damping", default=RideSettings.damping, choices=("maxwell", "viscous"),
-                        help="loss factors as Maxwell series (default) or viscous dashpots c = eta k / w_ref")
+                        help="loss factors as viscous dashpots c = eta k / w_ref (default) or generalized Maxwell series")
     parser.add_argument("--moving", action="store_true",
                         help="vehicle moves over discretely supported track (sleeper passing)")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
