@@ -88,7 +88,9 @@ def test_short_like_for_like_maxwell_agrees_band_by_band(short_like_for_like_max
     """The Maxwell ride against its own linearisation (issue 18: the frequency domain's
     linearisation equals what Exudyn integrates).  Measured: exact-period residual 0.69 dB for
     the inner-spring stress, more than the dashpots' 0.45 dB: the fastest branch relaxes in
-    tau = 0.53 ms, 2.7 time steps of 2e-4 s (a finer step or a slower top branch would shrink it)."""
+    tau = 0.53 ms, 2.7 time steps of 2e-4 s (a finer step or a slower top branch would shrink it).
+    Those numbers are from the first element (massless first-order rows); the second-order branch
+    rows with the positive cut-off split pass the same limits."""
     q = {x["name"]: x for x in short_like_for_like_maxwell.summary["quantities"]}
     stress, contact = q["inner_stress_bottom_axle1"], q["contact_force_wheel1"]
     assert stress["max_abs_exact_period_difference_dB_16_160Hz"] < 0.75

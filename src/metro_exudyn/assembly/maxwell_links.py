@@ -5,7 +5,7 @@ The series (:mod:`metro_exudyn.parts.viscoelastic`) K(w) = k (r_0 + sum_j r_j i 
 
     a --[r_0 k]------------------------------ b     equilibrium spring: an ordinary connector of
                                                      the vehicle (carries the static load)
-    a --[r_j k]-- z_j --[dashpot r_j k tau_j]-- b    one branch per j, z_j a massless inner point
+    a --[r_j k]-- z_j --[dashpot r_j k tau_j]-- b    one branch per j, z_j the inner point
 
 The branches of every connector go into one ``ObjectGenericODE2`` over a ``NodeGenericODE2`` of
 branch coordinates and the vehicle nodes they act on (their vertical displacement is linear in

@@ -19,7 +19,7 @@ above and an arm point below, given as Exudyn *position* markers:
 - Viscous damping per element, the time-domain equivalent of the loss factors:
   c = eta k / (2 pi f_ref), exact at f_ref (``[set] viscous_reference_frequency``, 58 Hz).
   With ``pad_series`` the pad is instead a generalized Maxwell series fitted to its loss factor
-  (the ride's default): here its equilibrium spring, the embedding model adds the branches
+  (ride --damping maxwell): here its equilibrium spring, the embedding model adds the branches
   (:mod:`maxwell_links`); the steel's 0.001 stays a dashpot.
   The paper's hysteretic form (1 + i eta) k is in :mod:`metro_exudyn.solvers.spring_dynamics`.
 
@@ -78,7 +78,7 @@ class SpringSetItems:
     viscous_reference_frequency: float       # [Hz]
     node_mass: dict[int, float] = field(default_factory=dict)   # every node added here -> mass
     pad_equilibrium_stiffness: float = 0.0   # the pad connector's stiffness (r_0 k for a Maxwell pad) [N/m]
-    pad_branches: list = field(default_factory=list)   # Maxwell pad: (inner coordinate number, k_j)
+    pad_branches: list = field(default_factory=list)   # Maxwell pad: (branch coordinate number, k_j)
 
 
 def viscous_damping(stiffness, loss_factor: float, reference_frequency: float):

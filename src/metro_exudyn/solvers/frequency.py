@@ -12,7 +12,7 @@ so per unit roughness amplitude Z the contact forces are P = A^-1 e(w) and any s
 force F = T(w) P (T: wheel force -> segment force of the vehicle).  For a roughness PSD S_z(f)
 (one-sided, m^2/Hz at the running speed) the PSDs are |P_i|^2 S_z and |F|^2 S_z.
 
-Damping: "hysteretic" (the paper's complex moduli), "maxwell" (the ride's default: track layers,
+Damping: "hysteretic" (the paper's complex moduli), "maxwell" (the ride's option: track layers,
 pad and bush as generalized Maxwell series, the linearisation of the very system Exudyn integrates,
 internal coordinates included) or "viscous" (the dashpots c = eta k / w_ref the ride can integrate
 instead);

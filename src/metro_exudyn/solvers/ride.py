@@ -34,7 +34,7 @@ from metro_exudyn.solvers.vehicle_response import segment_maps, static_loads
 
 esym = exu.symbolic
 CONTACT_MODELS = ("hertz", "linear")
-DAMPING_MODELS = ("maxwell", "viscous")   # loss factors as Maxwell series (default) or dashpots
+DAMPING_MODELS = ("maxwell", "viscous")   # loss factors as Maxwell series or dashpots (default)
 COUPLINGS = ("fixed", "moving")   # moving: vehicle travels over discrete supports (ride_moving.py)
 POINTS_PER_PERIOD = 20   # dt must resolve the highest analysed frequency with this many steps
 

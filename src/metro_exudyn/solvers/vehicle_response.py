@@ -306,7 +306,7 @@ class LinearVehicle:
 
 def linear_vehicle(v: Vehicle, maxwell=None) -> LinearVehicle:
     """The free vehicle linearised; ``maxwell`` (MaxwellSettings): pad and bush as Maxwell series
-    (their internal coordinates are massless: receptances only, no undamped modes)."""
+    (their branch coordinates w_j, w_j' = the branch spring's stretch: receptances only)."""
     SC, mbs, items = _assembled(v, wheels_fixed=False, gravity=False, maxwell=maxwell)
     lin = linearize(mbs, None if maxwell is not None else items.groups)
     return LinearVehicle(v, lin, items.wheel_coordinate_indices(mbs), segment_maps(mbs, items),
