@@ -111,13 +111,15 @@ def test_track_internal_coordinates_equal_the_condensed_series(cbs, name):
 
 @pytest.mark.parametrize("name, limit_dB", [("slab60", 0.01), ("slab20", 0.01), ("booted", 0.05)])
 def test_track_mode_cutoff_costs_little(cbs, name, limit_dB):
-    """Coordinates above the cut-off keep the layer's Schur complement as spring and dashpot: the
+    """With an 800 Hz cut-off (the file's default keeps every coordinate Maxwell) the coordinates
+    above it keep the layer's Schur complement as spring and dashpot: the
     wheel receptance moves by less than the stated amount (models/damping/maxwell.toml; measured
     0.004 / 0.0015 / 0.027 dB, 0.12 / 0.12 / 0.7 dB with the earlier indefinite split) against
     all-Maxwell over 10-300 Hz."""
     cb = cbs[name]
     f = np.geomspace(10, 300, 120)
-    d = _db(cb.maxwell_system().wheel_receptance(f)[:, 0, 0], cb.wheel_receptance(f, "maxwell")[:, 0, 0])
+    split = dataclasses.replace(default_maxwell_settings(), track_mode_cutoff_Hz=800.0)
+    d = _db(cb.maxwell_system(split).wheel_receptance(f)[:, 0, 0], cb.wheel_receptance(f, "maxwell")[:, 0, 0])
     assert np.abs(d).max() < limit_dB
 
 
@@ -157,14 +159,17 @@ def test_track_against_hysteretic_model(cbs, name, limit_dB):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_maxwell_track_is_stable(cbs, name):
-    """Every eigenvalue of the Maxwell track (the ride's cut-off split) decays.  Before the
+    """Every eigenvalue of the Maxwell track decays, with an 800 Hz cut-off split and with the
+    default (every coordinate Maxwell).  Before the
     positive (Schur) split, booted had real eigenvalues of +36..+43 1/s: the internal
     coordinates grew x8 every 0.05 s in the ride until Newton stalled."""
-    mx = cbs[name].maxwell_system()
-    m, d, k = (a.toarray() for a in (mx.mass, mx.damping, mx.stiffness))
-    n = m.shape[0]
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
-    assert np.linalg.eigvals(a).real.max() < 0.0
+    split = dataclasses.replace(default_maxwell_settings(), track_mode_cutoff_Hz=800.0)
+    for settings in (split, default_maxwell_settings()):
+        mx = cbs[name].maxwell_system(settings)
+        m, d, k = (a.toarray() for a in (mx.mass, mx.damping, mx.stiffness))
+        n = m.shape[0]
+        a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
+        assert np.linalg.eigvals(a).real.max() < 0.0
 
 
 def test_exudyn_integrates_the_internal_coordinates(cbs):
