@@ -13,22 +13,30 @@ from metro_exudyn.cli.main import main
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.ranges import ParameterRange, RangeSet, load_ranges
 from metro_exudyn.parts.spring import static_stiffness, surge_frequency_fixed_fixed
-from metro_exudyn.parts.track import load_track
+from metro_exudyn.parts.vehicle_plausibility import BOGIE_ZETA_RANGE
 from metro_exudyn.studies.sweep.grid import MODEL_KEYS
 from metro_exudyn.studies.uncertainty import answers, design
 from metro_exudyn.studies.uncertainty.space import (
-    TRACKS,
     derive,
     full_car_mass,
     nominal_vehicle,
     plausibility_violations,
     sample_models,
     spring_geometry,
+    study_ranges,
+)
+from metro_exudyn.studies.uncertainty.targets import (
+    PRIMARY_DAMPING_LEVEL,
+    TARGET_UNITS,
+    bogie_bounce_damping_ratio,
+    primary_damping_for,
+    primary_damping_window,
+    target_values,
 )
 
 
 def _ranges():
-    return load_ranges("ranges", MODEL_KEYS, nominal_vehicle(), {t: load_track(t) for t in TRACKS})
+    return study_ranges()
 
 
 # --- ranges ----------------------------------------------------------------------------------------
@@ -36,10 +44,34 @@ def _ranges():
 def test_shipped_ranges_load_and_hold_the_model_values():
     rs = _ranges()
     assert len(rs.ranges) == 20
-    assert all(r.path in MODEL_KEYS and r.unit == MODEL_KEYS[r.path] and r.low < r.high for r in rs.ranges)
+    units = MODEL_KEYS | TARGET_UNITS
+    assert all(r.path in units and r.unit == units[r.path] and r.low < r.high for r in rs.ranges)
     # the calibration's ranges (scripts/calibrate_vehicle.py RANGES) are used where not narrowed
     assert rs.get("vehicle.wheelset_mass").low == 700.0 and rs.get("vehicle.wheelset_mass").high == 950.0
-    assert rs.get("vehicle.primary_damping").low == 3e3 and rs.get("vehicle.primary_damping").high == 15e3
+    # the primary damper is sampled as its level in its plausible window
+    assert (rs.get(PRIMARY_DAMPING_LEVEL).low, rs.get(PRIMARY_DAMPING_LEVEL).high) == (0.0, 1.0)
+    assert "vehicle.primary_damping" not in rs.paths
+
+
+def test_primary_damper_window_keeps_the_bogie_damping_plausible():
+    v0 = nominal_vehicle()
+    c_lo, c_hi = primary_damping_window(v0)
+    assert 3e3 <= c_lo < v0.primary_damping < c_hi <= 15e3          # the calibrated damper inside
+    assert 0.0 < target_values(v0)[PRIMARY_DAMPING_LEVEL] < 1.0
+    # the window's upper edge gives the upper damping-ratio limit, just inside it
+    z_hi = bogie_bounce_damping_ratio(replace(v0, primary_damping=c_hi))
+    assert BOGIE_ZETA_RANGE[1] - 0.005 < z_hi <= BOGIE_ZETA_RANGE[1]
+    assert primary_damping_for(v0, 0.0) == c_lo and primary_damping_for(v0, 1.0) == c_hi
+    # a damper far out from the pivot over-damps the bogie even at the least coefficient: rejected, with why
+    with pytest.raises(ModelError, match="with the least primary damper 3 kN s/m"):
+        primary_damping_window(replace(v0, damper_offset=0.60))
+
+
+def test_damped_mode_limits_reject_an_overdamped_bogie():
+    v = replace(nominal_vehicle(), primary_damping=12e3)
+    lines = plausibility_violations(v)
+    assert any("bogie bounce damping ratio" in x and "allowed 0.15-0.5" in x for x in lines)
+    assert plausibility_violations(nominal_vehicle()) == []
 
 
 def _write(tmp_path, body: str) -> Path:
@@ -62,7 +94,7 @@ def _write(tmp_path, body: str) -> Path:
 def test_bad_range_file_is_one_line_naming_file_and_key(tmp_path, body, match):
     p = _write(tmp_path, body)
     with pytest.raises(ModelError, match=match) as e:
-        load_ranges(p, MODEL_KEYS, nominal_vehicle(), {t: load_track(t) for t in TRACKS})
+        study_ranges(p)
     assert "\n" not in str(e.value) and str(p) in str(e.value)
 
 
@@ -176,7 +208,7 @@ def test_small_study_writes_its_files_and_resumes(tmp_path):
     from metro_exudyn.studies.uncertainty.report import summary
     rfile = tmp_path / "ranges3.toml"
     src = Path(load_ranges("ranges").source).read_text(encoding="utf-8")
-    keep = ("vehicle.wheelset_mass", "vehicle.primary_damping", "vehicle.damper_offset")
+    keep = ("vehicle.wheelset_mass", "vehicle.primary_damping_level", "vehicle.arm_mass")
     blocks = [b for b in src.split("\n[") if any(b.startswith(f'"{k}"]') for k in keep)]
     rfile.write_text("".join("[" + b.rstrip() + "\n\n" for b in blocks), encoding="utf-8")
     s = UncertaintySettings(morris_trajectories=2, sobol_samples=8, top=2, spot_checks=1, spot_duration_s=4.0,

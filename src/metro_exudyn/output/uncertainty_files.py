@@ -20,7 +20,7 @@ _ROW_COLUMNS = ["stage", "case_id", "accepted", "violations"]
 
 def samples_csv(result) -> str:
     """Every evaluated sample: stage, sampled and derived values (SI, units in the names), quantities."""
-    from metro_exudyn.studies.sweep.grid import column_name
+    from metro_exudyn.studies.uncertainty.space import column as column_name
     paths = result.ranges.paths
     derived = sorted({k for st in (result.morris, result.sobol) for r in st.rows for k in r.get("derived", {})})
     qkeys = [k for k, _ in QUANTITIES.values()] + ["inner_static_MPa", "max_segment_coils_from_end",

@@ -76,7 +76,7 @@ def model_value(models: Mapping[str, object], path: str) -> float:
 
 
 def load_ranges(path: str | Path = "ranges", units: Mapping[str, str] | None = None, vehicle=None,
-                tracks: Mapping[str, object] | None = None) -> RangeSet:
+                tracks: Mapping[str, object] | None = None, targets: Mapping[str, float] | None = None) -> RangeSet:
     """Read and validate a range file (name under models/uncertainty/ or a .toml path).
 
     Parameters
@@ -89,6 +89,9 @@ def load_ranges(path: str | Path = "ranges", units: Mapping[str, str] | None = N
     vehicle, tracks
         The loaded default models; each entry's path must exist in them and their value must lie
         inside the range (``track.*``: in every track that has the path).
+    targets
+        Values of the default model at paths that are design targets rather than model values
+        (e.g. a damping ratio the study samples instead of a damper coefficient); checked the same way.
 
     Returns
     -------
@@ -125,7 +128,12 @@ def load_ranges(path: str | Path = "ranges", units: Mapping[str, str] | None = N
             raise ModelError(f"{where}.reason: must start with one of {', '.join(PROVENANCE_KINDS)} "
                              f"and say why (with its source)")
         r = ParameterRange(key, float(lo), float(hi), unit, reason)
-        _check_model_value(r, where, vehicle, tracks)
+        if targets is not None and key in targets:
+            if not r.contains(targets[key]):
+                raise ModelError(f"{where}: the model's own value {targets[key]:g} {r.unit} lies outside the "
+                                 f"range (allowed: {r.low:g} <= value <= {r.high:g})")
+        else:
+            _check_model_value(r, where, vehicle, tracks)
         out.append(r)
     if not out:
         raise ModelError(f"{file}: no ranges (expected [\"dotted.path\"] tables)")

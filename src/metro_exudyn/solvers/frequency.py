@@ -17,8 +17,9 @@ track: "analytical" (infinite Timoshenko rail, paper) or "modal" (the ride's Cra
 In the hysteretic model only the dashpots that stand for a loss factor (steel, pad, bush, track
 layers) become i eta K; the hydraulic primary and secondary dampers stay viscous in both models.
 
-Numerics: the vehicle's reduced dynamic stiffness is solved for all frequencies at once
-(batched LU, only the wheel and spring-segment outputs are formed); the modal track's 4x4 wheel
+Numerics: the vehicle's wheel and spring-segment outputs come from one eigen-decomposition of
+its reduced system (rigid-body modes split off; :mod:`spectral_solve`), checked against direct
+solves, else from a batched LU per frequency; the modal track's 4x4 wheel
 receptance by a sparse LU per frequency on a fixed sparsity pattern.  :meth:`respond_refined`
 bisects the frequency grid wherever a transfer function is not log-linear between neighbours,
 so that band powers integrate resonance peaks narrower than the base grid correctly.
@@ -38,6 +39,7 @@ from metro_exudyn.parts.spring import chain_layout, stress_at
 from metro_exudyn.parts.track import Track
 from metro_exudyn.parts.track import receptance as track_receptance
 from metro_exudyn.parts.vehicle import Vehicle
+from metro_exudyn.solvers.spectral_solve import direct_outputs, spectral_outputs
 from metro_exudyn.solvers.vehicle_response import LinearVehicle, linear_vehicle, static_loads
 
 TRACK_MODELS = ("analytical", "modal")
@@ -150,18 +152,34 @@ class _VehicleOperator:
     def respond(self, frequency_Hz) -> tuple[np.ndarray, np.ndarray]:
         """(H_v [f, 4, 4] wheel receptance, C [f, n_seg_total, 4] segment compression per wheel force)."""
         f = np.atleast_1d(np.asarray(frequency_Hz, dtype=float))
-        n = self.M.shape[0]
-        Hv = np.zeros((len(f), 4, 4), dtype=complex)
-        C = np.zeros((len(f), self.O_seg.shape[0], 4), dtype=complex)
+        last = getattr(self, "_last", None)
+        if last is not None and np.array_equal(last[0], f):       # a study over tracks asks again
+            return last[1], last[2]
+        n_w = self.O_wheel.shape[0]
+        H = np.zeros((len(f), n_w + self.O_seg.shape[0], self.B.shape[1]), dtype=complex)
         live = np.flatnonzero(f > F_ZERO_HZ)
-        for start in range(0, len(live), _BATCH):
-            idx = live[start:start + _BATCH]
-            w = 2.0 * np.pi * f[idx]
-            Z = self.K[None] + 1j * w[:, None, None] * self.D[None] - (w**2)[:, None, None] * self.M[None]
-            q = np.linalg.solve(Z, np.broadcast_to(self.B, (len(idx), n, 4)))
-            Hv[idx] = self.O_wheel @ q
-            C[idx] = self.O_seg @ q
+        if len(live):
+            w = 2.0 * np.pi * f[live]
+            spectral = self._spectral(w)
+            if spectral is not None:
+                H[live] = spectral.outputs(w)
+            else:
+                O = np.vstack([self.O_wheel, self.O_seg])
+                for start in range(0, len(live), _BATCH):
+                    H[live[start:start + _BATCH]] = direct_outputs(self.M, self.D, self.K, self.B, O,
+                                                                   w[start:start + _BATCH])
+        Hv, C = H[:, :n_w], H[:, n_w:]
+        Hv.setflags(write=False), C.setflags(write=False)      # shared with the next caller of this grid
+        self._last = (f.copy(), Hv, C)
         return Hv, C
+
+    def _spectral(self, w: np.ndarray):
+        """The eigen-decomposition (:mod:`spectral_solve`), built and checked once; None: solve directly."""
+        if not hasattr(self, "_spectral_cache"):
+            check = np.quantile(w, [0.0, 0.5, 1.0])
+            self._spectral_cache = spectral_outputs(self.M, self.D, self.K, self.B,
+                                                    np.vstack([self.O_wheel, self.O_seg]), check)
+        return self._spectral_cache
 
 
 # --- coupled response ---------------------------------------------------------------------------
@@ -204,6 +222,16 @@ class FrequencyModel:
 
     def contact_stiffness(self) -> np.ndarray:
         return np.array([linear_stiffness(self.vehicle.hertz_constant, w) for w in self.wheel_loads])
+
+    def on_track(self, track: Track) -> "FrequencyModel":
+        """The same vehicle on another track, sharing its solved vehicle operators (a study over
+        tracks decomposes the vehicle once)."""
+        shared = {k: v for k, v in self._cache.items() if isinstance(k, tuple) and k[0] == "vehicle"}
+        return FrequencyModel(self.vehicle, track, self.linear, self.wheel_loads, shared)
+
+    def vehicle_receptance(self, frequency_Hz, damping: str = "hysteretic") -> np.ndarray:
+        """H_v [f, 4, 4]: the free vehicle's wheel displacement per wheel force [m/N]."""
+        return self._vehicle_operator(damping).respond(frequency_Hz)[0]
 
     def _vehicle_operator(self, damping: str) -> _VehicleOperator:
         key = ("vehicle", damping)

@@ -213,11 +213,16 @@ def damped_modes(lin: LinearSystem, f_max: float | None = None):
     from scipy.linalg import eig
     n = lin.M.shape[0]
     A = np.zeros((2 * n, 2 * n))
-    B = np.eye(2 * n)
     A[:n, n:] = np.eye(n)
-    A[n:, :n], A[n:, n:] = -lin.K, -lin.D
-    B[n:, n:] = lin.M
-    lam, V = eig(A, B)
+    try:        # M positive definite: the standard eigenproblem of M^-1 [K D] (half the cost)
+        np.linalg.cholesky(lin.M)
+        A[n:, :n], A[n:, n:] = np.linalg.solve(lin.M, -lin.K), np.linalg.solve(lin.M, -lin.D)
+        lam, V = np.linalg.eig(A)
+    except np.linalg.LinAlgError:
+        B = np.eye(2 * n)
+        A[n:, :n], A[n:, n:] = -lin.K, -lin.D
+        B[n:, n:] = lin.M
+        lam, V = eig(A, B)
     finite = np.isfinite(lam)
     lam, V = lam[finite], V[:n, finite]
     tiny = 1e-9 * (np.abs(lam) + 1.0)

@@ -11,9 +11,8 @@ Targets (the only paper quantities read here):
   wheel receptance crosses each track's), each to be met within 1 Hz;
 - the car-body bounce near 1 Hz (a B-type metro car; the paper's vehicle model of §3.1).
 
-Plausibility constraints (not paper numbers; typical of passenger rail-vehicle suspension design,
-e.g. Iwnicki (ed.), Handbook of Railway Vehicle Dynamics, CRC 2006; Wickens, Fundamentals of Rail
-Vehicle Dynamics, 2003): the damped modes on rigid supports keep the car-body bounce at 0.8-1.2 Hz
+Plausibility constraints (:mod:`metro_exudyn.parts.vehicle_plausibility`, shared with the
+uncertainty study; not paper numbers): the damped modes on rigid supports keep the car-body bounce at 0.8-1.2 Hz
 with a damping ratio of 0.1-0.3 and the bogie bounce and pitch modes at damping ratios of 0.15-0.5;
 the full car (two sides) weighs 35-45 t; every searched value stays in its literature range
 (:data:`RANGES`).
@@ -35,15 +34,12 @@ from dataclasses import replace
 import numpy as np
 
 from metro_exudyn.parts.vehicle import GRAVITY, Vehicle
+from metro_exudyn.parts.vehicle_plausibility import BOGIE_ZETA_RANGE, CAR_BODY_BOUNCE_RANGE_HZ, CAR_BODY_ZETA_RANGE, FULL_CAR_MASS_RANGE_T
 
 TRACKS = ("slab60", "slab20", "booted")    # their files carry the paper's P2 (61 / 38 / 42 Hz)
 P2_WINDOW_HZ = 1.0
 CAR_BODY_BOUNCE_HZ = 1.0
 CAR_BODY_BOUNCE_SCALE_HZ = 0.1
-CAR_BODY_BOUNCE_RANGE_HZ = (0.8, 1.2)
-CAR_BODY_ZETA_RANGE = (0.1, 0.3)
-BOGIE_ZETA_RANGE = (0.15, 0.5)
-FULL_CAR_MASS_RANGE_T = (35.0, 45.0)
 PENALTY_PER_UNIT = 100.0
 TYPICAL_PULL = 0.05
 P2_CALIBRATION_GRID_HZ = np.arange(20.0, 100.0 + 1e-9, 0.1)   # every paper P2 with room for the persistence check

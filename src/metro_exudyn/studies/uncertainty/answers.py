@@ -110,10 +110,13 @@ def rejection_counts(rows: list[dict]) -> dict:
 
 
 def _reason_kind(text: str) -> str:
-    for kind in ("spring-set static load", "car-body bounce", "full car", "Eq. 1 stiffness", "fits inside",
+    for kind in ("spring-set static load", "car-body bounce damping ratio", "car-body bounce",
+                 "bogie bounce/pitch modes", "damping ratio", "full car", "Eq. 1 stiffness", "fits inside",
                  "no longer fits"):
         if kind in text:
-            return "spring geometry (inner inside outer)" if "fits" in text else kind
+            if "fits" in text:
+                return "spring geometry (inner inside outer)"
+            return "bogie damping ratio" if kind == "damping ratio" else kind
     return text.split(":")[0]
 
 

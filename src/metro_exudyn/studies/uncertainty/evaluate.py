@@ -27,7 +27,7 @@ import numpy as np
 
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.model.units import KMH
-from metro_exudyn.studies.uncertainty.space import TRACKS, Sample, full_car_mass, plausibility_violations, sample_models
+from metro_exudyn.studies.uncertainty.space import TRACKS, Sample, full_car_mass, plausibility_violations, resolve_targets, sample_models
 
 SPEED_KM_PER_H = 90.0                         # paper §4.1
 CORRUGATION_BAND_HZ = (40.0, 80.0)            # paper §4.3
@@ -61,21 +61,6 @@ def _stress_psd(vehicle, resp, S_z, spring: str) -> np.ndarray:
     return sensor_stress_psd(vehicle, resp, S_z, 0, spring, "bottom")
 
 
-class _SolvedVehicle:
-    """A vehicle operator (``FrequencyModel``'s) solved once on one grid: the three tracks couple
-    to the same vehicle, whose batched solve is most of an evaluation's cost."""
-
-    def __init__(self, operator, frequency_Hz: np.ndarray):
-        self.slices = operator.slices
-        self.frequency_Hz = frequency_Hz
-        self.Hv, self.C = operator.respond(frequency_Hz)
-
-    def respond(self, frequency_Hz):
-        if not np.array_equal(frequency_Hz, self.frequency_Hz):
-            raise ValueError("the solved vehicle holds another frequency grid")
-        return self.Hv, self.C
-
-
 def evaluate(sample: Sample, step_Hz: float = 0.2, vehicle_name: str = "metro_b") -> dict:
     """All quantities of one sample (plain JSON types); ``accepted`` False with ``violations``
     when the sample is rejected."""
@@ -92,6 +77,8 @@ def evaluate(sample: Sample, step_Hz: float = 0.2, vehicle_name: str = "metro_b"
     t0, c0 = time.perf_counter(), time.process_time()
     row = {"values": dict(sample.values), "derived": dict(sample.derived)}
     try:
+        sample = resolve_targets(sample, vehicle_name)
+        row["derived"] = dict(sample.derived)
         models = {t: sample_models(sample, t, vehicle_name) for t in TRACKS}
     except ModelError as e:      # e.g. the inner spring no longer fits inside the outer
         return {**row, "accepted": False, "violations": [str(e).removeprefix("--param ")]}
@@ -112,16 +99,13 @@ def evaluate(sample: Sample, step_Hz: float = 0.2, vehicle_name: str = "metro_b"
     f = frequency_grid(step_Hz)
     band = default_band(v)
     S_aar5 = roughness_psd(_spec("aar5"), f, v, band)
-    vehicle_op = _SolvedVehicle(FrequencyModel(vehicle, tracks["slab60"], lv, static.wheel_load_N)
-                                ._vehicle_operator("hysteretic"), f)
+    base = FrequencyModel(vehicle, tracks["slab60"], lv, static.wheel_load_N)
     # P2 from the same wheel receptance (paper Fig. 5: |wheel| = |track| point receptance)
-    a_wheel = vehicle_op.Hv[:, 0, 0]
+    a_wheel = base.vehicle_receptance(f, "hysteretic")[:, 0, 0]
     p2 = {t: p2_frequency(track_receptance(tracks[t], f, 0.0, "hysteretic"), a_wheel, f) for t in TRACKS}
     inner_psd, q = {}, {}
     for t in TRACKS:
-        model = FrequencyModel(vehicle, tracks[t], lv, static.wheel_load_N)
-        model._cache[("vehicle", "hysteretic")] = vehicle_op     # the vehicle is solved once for all tracks
-        resp = model.respond(f, v, "hysteretic")
+        resp = base.on_track(tracks[t]).respond(f, v, "hysteretic")   # the vehicle decomposed once
         inner_psd[t] = _stress_psd(vehicle, resp, S_aar5, "inner")
         if t != "slab60":
             continue

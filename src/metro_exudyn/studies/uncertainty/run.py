@@ -119,17 +119,13 @@ def run_uncertainty(settings: UncertaintySettings, out: Path, executor: str = "l
                     scheduler: str | None = None, force: bool = False,
                     progress: Callable[[str], None] | None = None) -> UncertaintyResult:
     """The whole study into ``out`` (stores); returns every result (the CLI writes the files)."""
-    from metro_exudyn.parts.ranges import load_ranges
-    from metro_exudyn.parts.track import load_track
-    from metro_exudyn.studies.sweep.grid import MODEL_KEYS
-    from metro_exudyn.studies.uncertainty.space import TRACKS, nominal_vehicle
+    from metro_exudyn.studies.uncertainty.space import study_ranges
     from metro_exudyn.studies.uncertainty.spot import grid_convergence, spot_checks
     settings.validate()
     check_executor(executor, workers, scheduler)
     t0 = time.perf_counter()
     say = progress or (lambda msg: None)
-    ranges = load_ranges(settings.ranges, MODEL_KEYS, nominal_vehicle(settings.vehicle),
-                         {t: load_track(t) for t in TRACKS})
+    ranges = study_ranges(settings.ranges, settings.vehicle)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     common = {"ranges": [asdict(r) for r in ranges.ranges], "seed": settings.seed, "step_Hz": settings.step_Hz,

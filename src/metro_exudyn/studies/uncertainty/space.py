@@ -10,7 +10,10 @@ paper statement once the sampled ones are set are derived, not sampled:
   inertia with the frame mass (as scripts/calibrate_vehicle.py does);
 - per spring, from a sampled coil diameter D: wire diameter d and active coils n such that Eq. 1
   (k = G d^4 / (8 n D^3)) and Eq. 2 (f = d / (2 pi n D^2) sqrt(G / 2 rho)) keep the reconstruction's
-  values, which meet the paper's FE stiffness (§2.4) and first fixed-fixed mode (Table 2).
+  values, which meet the paper's FE stiffness (§2.4) and first fixed-fixed mode (Table 2);
+- the primary damper coefficient from the sampled primary damping level, its place in the window
+  that the literature range and the bogie damping-ratio limits leave (:mod:`targets`), solved when
+  the sample is evaluated (:func:`resolve_targets`).
 
 :func:`plausibility_violations` is the one place where a sample is accepted or rejected.
 """
@@ -22,13 +25,13 @@ from functools import lru_cache
 
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.vehicle import GRAVITY
+from metro_exudyn.parts.vehicle_plausibility import full_car_violation, mode_violations
+from metro_exudyn.studies.uncertainty.targets import PRIMARY_DAMPING_LEVEL, TARGET_UNITS, primary_damping_for
 
 TRACKS = ("slab60", "slab20", "booted")
 
 # plausibility constraints (each with its source)
 SPRING_SET_LOAD_TOLERANCE = 0.02          # paper §2.2: 22 kN per set; the paper table's +-2 %
-CAR_BODY_BOUNCE_HZ = (0.8, 1.2)           # car-body bounce near 1 Hz (B-type metro ride comfort)
-FULL_CAR_MASS_KG = (35e3, 45e3)           # B-type metro car with bogies, 35-45 t
 EQ1_TOLERANCE = 0.05                      # paper §2.4: Eq. 1 within 5 % of the FE static stiffness
 SPRING_NAMES = ("inner", "outer")
 
@@ -43,6 +46,12 @@ class Sample:
     @property
     def params(self) -> tuple:
         return self.values + self.derived
+
+    @property
+    def model_params(self) -> tuple:
+        """The model values only (design targets, :mod:`targets`, left out: their solved values
+        are in ``derived``)."""
+        return tuple((k, v) for k, v in self.params if k not in TARGET_UNITS)
 
 
 def sample_of(row: dict) -> Sample:
@@ -98,11 +107,40 @@ def derive(values: dict, vehicle_name: str = "metro_b") -> Sample:
 
 
 def sample_models(sample: Sample, track: str, vehicle_name: str = "metro_b"):
-    """(vehicle, track) of a sample on one track, through the sweep's dotted-path machinery."""
+    """(vehicle, track) of a sample on one track, through the sweep's dotted-path machinery
+    (design targets, :mod:`targets`, are not model values: their solved values are in ``derived``)."""
     from metro_exudyn.studies.sweep.case import case_models
     from metro_exudyn.studies.sweep.grid import Case, SweepSettings
     settings = SweepSettings(domain="frequency", vehicle=vehicle_name, track=track)
-    return case_models(Case(tuple(sample.params), settings))
+    return case_models(Case(sample.model_params, settings))
+
+
+def resolve_targets(sample: Sample, vehicle_name: str = "metro_b") -> Sample:
+    """The sample with the model values its design targets need (:mod:`targets`) added to
+    ``derived``; ModelError when a target cannot be met within the literature ranges."""
+    values = dict(sample.values)
+    if PRIMARY_DAMPING_LEVEL not in values or "vehicle.primary_damping" in dict(sample.derived):
+        return sample
+    vehicle = sample_models(sample, "slab60", vehicle_name)[0]
+    c = primary_damping_for(vehicle, values[PRIMARY_DAMPING_LEVEL])
+    return Sample(sample.values, sample.derived + (("vehicle.primary_damping", c),))
+
+
+def study_ranges(name: str = "ranges", vehicle_name: str = "metro_b"):
+    """The study's range file, validated against the default models and the design targets."""
+    from metro_exudyn.parts.ranges import load_ranges
+    from metro_exudyn.parts.track import load_track
+    from metro_exudyn.studies.sweep.grid import MODEL_KEYS
+    from metro_exudyn.studies.uncertainty.targets import target_values
+    nominal = nominal_vehicle(vehicle_name)
+    return load_ranges(name, MODEL_KEYS | TARGET_UNITS, nominal, {t: load_track(t) for t in TRACKS},
+                       target_values(nominal))
+
+
+def column(path: str) -> str:
+    """Results-table column of a sampled or derived path, with its unit."""
+    from metro_exudyn.studies.sweep.grid import column_name
+    return path.replace(".", "_") if path in TARGET_UNITS else column_name(path)
 
 
 def full_car_mass(vehicle) -> float:
@@ -125,10 +163,11 @@ def plausibility_violations(vehicle, static=None, modes=None) -> list[str]:
     -------
     list of str
         One short line per broken constraint, each naming the value and its allowed range.
-        Constraints: spring-set static load 22 kN +- 2 % (paper §2.2); car-body bounce 0.8-1.2 Hz;
-        full car 35-45 t; Eq. 1 stiffness of each spring within 5 % of the paper's FE value (§2.4).
-        Damping-ratio constraints of the damped vehicle modes belong here too, once the modes
-        carry damping ratios.
+        Constraints: spring-set static load 22 kN +- 2 % (paper §2.2); the damped modes and the
+        full-car mass of :mod:`metro_exudyn.parts.vehicle_plausibility` (car-body bounce 0.8-1.2 Hz,
+        damping ratio 0.1-0.3; bogie bounce and pitch damping ratios 0.15-0.5; 35-45 t), the same
+        limits the vehicle calibration meets; Eq. 1 stiffness of each spring within 5 % of the
+        paper's FE value (§2.4).
     """
     from metro_exudyn.parts.spring import static_stiffness
     from metro_exudyn.solvers.vehicle_response import static_loads, vehicle_modes
@@ -140,16 +179,8 @@ def plausibility_violations(vehicle, static=None, modes=None) -> list[str]:
         out.append(f"spring-set static load {worst / 1e3:.2f} kN (allowed {preload / 1e3:g} kN "
                    f"+- {100 * SPRING_SET_LOAD_TOLERANCE:g} %)")
     modes = vehicle_modes(vehicle, f_max=20.0) if modes is None else modes
-    bounce = [m["frequency_Hz"] for m in modes if m["name"] == "car-body bounce"]
-    lo, hi = CAR_BODY_BOUNCE_HZ
-    if not bounce:
-        out.append("no car-body bounce mode below 20 Hz")
-    elif not lo <= bounce[0] <= hi:
-        out.append(f"car-body bounce {bounce[0]:.3f} Hz (allowed {lo:g}-{hi:g} Hz)")
-    m = full_car_mass(vehicle)
-    lo, hi = FULL_CAR_MASS_KG
-    if not lo <= m <= hi:
-        out.append(f"full car {m / 1e3:.1f} t (allowed {lo / 1e3:g}-{hi / 1e3:g} t)")
+    out += mode_violations(modes)
+    out += full_car_violation(full_car_mass(vehicle) / 1e3)
     for name in SPRING_NAMES:
         s = vehicle.spring_set.spring(name)
         if s.paper.static_stiffness:

@@ -38,7 +38,7 @@ def spot_checks(rows: list[dict], settings, out: Path, executor: str, workers, s
         return []
     time_s = SweepSettings(domain="time", vehicle=settings.vehicle, track="slab60", duration=settings.spot_duration_s)
     freq_s = SweepSettings(domain="frequency", vehicle=settings.vehicle, track="slab60", damping="viscous")
-    pairs = [(Case(sample_of(r).params, time_s), Case(sample_of(r).params, freq_s)) for r in picked]
+    pairs = [(Case(sample_of(r).model_params, time_s), Case(sample_of(r).model_params, freq_s)) for r in picked]
     store = CaseStore(out / "spot")
     store.open(StoredDesign("spot", {"cases": [[a.case_id, b.case_id] for a, b in pairs]}), force)
     done = store.done()
