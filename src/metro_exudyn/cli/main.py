@@ -50,13 +50,26 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _build_parser() -> argparse.ArgumentParser:
+def _chosen_command(argv: list[str]) -> str | None:
+    """The sub-command named in ``argv``, if any: the top-level options (``-h``, ``--version``)
+    take no value, so the first word that is not an option is the command."""
+    word = next((a for a in argv if not a.startswith("-")), None)
+    return word if word in COMMANDS else None
+
+
+def _build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; only the command named in ``argv`` is imported (with the library and Exudyn
+    behind it), so that ``--version`` and ``--help`` stay cheap. ``--help`` lists every command
+    from :data:`COMMANDS`."""
+    chosen = _chosen_command(sys.argv[1:] if argv is None else argv)
     p = _Parser(prog="metro-exudyn", description=DESCRIPTION, epilog=EPILOG,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"metro-exudyn {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name, help_text in COMMANDS.items():
         sp = sub.add_parser(name, help=help_text, description=help_text)
+        if name != chosen:
+            continue
         sp.add_argument("--json", action="store_true", help="print a machine-readable summary instead")
         sp.add_argument("--out", metavar="DIR", help="write files to DIR (must not exist unless --force)")
         sp.add_argument("--force", action="store_true", help="replace an existing --out DIR")
@@ -87,7 +100,7 @@ def _run(args):
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _build_parser().parse_args(argv)
+    args = _build_parser(argv).parse_args(argv)
     try:
         summary, text = _run(args)
     except ModelError as e:
