@@ -44,3 +44,34 @@ def test_a_command_imports_only_itself_and_keeps_its_options():
     assert "--json" in out and "--out DIR" in out and "--force" in out
     commands = [m for m in heavy if m.startswith("metro_exudyn.cli.commands.")]
     assert commands == ["metro_exudyn.cli.commands.track"]
+
+
+# cli/commands/track.py imports output.track_files._write; that file belongs to another branch's work
+# (left for the integrator), so it is named here rather than silently passed.
+_PRIVATE_IMPORTS_ELSEWHERE = {("track", "_write")}
+
+
+def test_commands_import_no_private_library_names():
+    """The command line uses the library's public names only (a private name is free to change)."""
+    import ast
+    from pathlib import Path
+
+    import metro_exudyn.cli.commands as commands
+    found = set()
+    for path in Path(commands.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("metro_exudyn.") \
+                    and not node.module.startswith("metro_exudyn.cli"):
+                found |= {(path.stem, a.name) for a in node.names if a.name.startswith("_")}
+    assert found == _PRIVATE_IMPORTS_ELSEWHERE
+
+
+def test_stress_case_title_names_track_roughness_speed_seed_and_length():
+    import numpy as np
+
+    from metro_exudyn.analysis.ride_stress import RideStress
+    from metro_exudyn.output.headers import stress_case_title
+    rs = RideStress(fs_Hz=1000.0, speed_m_per_s=25.0, locations={(1, "inner", "bottom"): np.zeros(4000)},
+                    segments={}, segment_coils_from_bottom={}, static_Pa={}, total_coils={}, active_coils={},
+                    case={"track": "slab60", "roughness": "aar5", "seed": 3})
+    assert stress_case_title(rs) == "slab60, aar5, 90 km/h, seed 3, 4.0 s analysed (0.10 km)"

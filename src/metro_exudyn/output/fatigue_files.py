@@ -5,14 +5,8 @@ import csv
 
 from metro_exudyn.analysis import fatigue as fa
 from metro_exudyn.analysis import ride_fatigue as rfat
-from metro_exudyn.model.units import KMH
 from metro_exudyn.output.files import write_json
-
-
-def _case_title(rs: rfat.RideStress) -> str:
-    c = rs.case
-    return (f"{c.get('track')}, {c.get('roughness')}, {rs.speed_m_per_s / KMH:.0f} km/h, seed {c.get('seed')}, "
-            f"{rs.duration_s:.1f} s analysed ({rs.distance_km:.2f} km)")
+from metro_exudyn.output.headers import stress_case_title
 
 
 def write_outputs(d, a: dict, rs: rfat.RideStress, sn, full: dict) -> dict:
@@ -62,13 +56,13 @@ def write_figures(d, a: dict, rs: rfat.RideStress) -> dict:
               for s in a["along"] if s.axle_box == c.axle_box
               for method, label in (("rainflow", "rainflow"), ("dirlik", "Dirlik (Welch PSD)"))]
     plot_damage_along_spring(d / "damage_along_spring.png", curves,
-                             f"Damage per km along the springs, axle box {c.axle_box}\n{_case_title(rs)}",
+                             f"Damage per km along the springs, axle box {c.axle_box}\n{stress_case_title(rs)}",
                              critical=(c.coils_from_bottom, c.damage_per_km))
     files["along_plot"] = "damage_along_spring.png"
     key = a["matrix_location"]
     cy = a["cycles"]
     plot_rainflow_matrix(d / "rainflow_matrix.png", cy.ranges_Pa, cy.means_Pa, cy.counts,
                          f"Rainflow cycles, axle box {key[0]}, {key[1]} spring, 1.2 coils from the {key[2]}\n"
-                         f"{_case_title(rs)}", static_mean_Pa=rs.static_Pa[key])
+                         f"{stress_case_title(rs)}", static_mean_Pa=rs.static_Pa[key])
     files["matrix_plot"] = "rainflow_matrix.png"
     return files

@@ -8,9 +8,13 @@ profile (which has no seed), the speed, and the analysed duration and distance.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from metro_exudyn.model.config import models_dir
 from metro_exudyn.model.units import KMH
+
+if TYPE_CHECKING:
+    from metro_exudyn.analysis.ride_stress import RideStress
 
 
 def model_file(source: str | None, name: str | None = None) -> str:
@@ -71,3 +75,21 @@ def analysed(analysed_s: float, speed_m_s: float, simulated_s: float | None = No
         if run_in_s is not None:
             txt += f" ({run_in_s:.1f} s run-in discarded)"
     return txt
+
+
+def stress_case_title(rs: RideStress) -> str:
+    """The case of a ride's stress record in one line, for fatigue figure titles and headers.
+
+    Parameters
+    ----------
+    rs : metro_exudyn.analysis.ride_stress.RideStress
+        Its ``case`` gives track, roughness and seed; speed and analysed length come from the record.
+
+    Returns
+    -------
+    str
+        e.g. ``'slab60, aar5, 90 km/h, seed 1, 60.0 s analysed (1.50 km)'``.
+    """
+    c = rs.case
+    return (f"{c.get('track')}, {c.get('roughness')}, {rs.speed_m_per_s / KMH:.0f} km/h, seed {c.get('seed')}, "
+            f"{rs.duration_s:.1f} s analysed ({rs.distance_km:.2f} km)")

@@ -166,7 +166,7 @@ def run_study(settings: StudySettings, progress=None) -> Study:
     t1 = time.perf_counter()
     say("spring set, vehicle, frequency domain")
     ss = load_spring_set()
-    st.spring["summary"], st.spring["dyn"], st.spring["reports"] = spring_study._characterise(ss)
+    st.spring["summary"], st.spring["dyn"], st.spring["reports"] = spring_study.characterise(ss)
     st.spring["set"] = ss
     st.vehicle = vehicle_study.compute()
     st.frequency = frequency_study.compute(list(TRACKS), "aar5", speed=settings.speed)

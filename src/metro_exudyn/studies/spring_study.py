@@ -10,16 +10,28 @@ from metro_exudyn.studies.chain_calibration import calibrate_spring, combined_rm
 BOUNDARIES = {"fixed-fixed": "modes_fixed_fixed_Hz", "fixed-free": "modes_fixed_free_Hz"}
 
 
-def _pct(model: float, paper: float) -> str:
-    return f"{100 * (model / paper - 1):+.2f} %"
-
-
 def _static(ss) -> dict:
     return {"inner": static_stiffness(ss.inner), "outer": static_stiffness(ss.outer),
             "set": set_static_stiffness(ss, False), "set_with_pad": set_static_stiffness(ss, True)}
 
 
-def _characterise(ss):
+def characterise(ss) -> tuple[dict, dict, dict]:
+    """Static stiffnesses (Eq. 1, Eqs. 3-6), vertical modes below 200 Hz and dynamic stiffness
+    (paper Fig. 3, hysteretic damping) of a spring set.
+
+    Parameters
+    ----------
+    ss : metro_exudyn.parts.spring.SpringSet
+
+    Returns
+    -------
+    summary : dict
+        The ``--json`` document of `metro-exudyn spring`.
+    dynamic : dict
+        Case ("inner", "outer", "set", "set_with_pad") -> dynamic stiffness over 0-200 Hz.
+    reports : dict
+        Spring -> CalibrationReport of the model file's chain against the paper's FE modes.
+    """
     f = frequency_grid()
     dyn = {c: dynamic_stiffness(ss, c, f, "hysteretic") for c in CASES}
     modes = {key: {n: vertical_modes(ss, n, b).tolist() for n in SPRING_NAMES} for b, key in BOUNDARIES.items()}
@@ -32,7 +44,8 @@ def _characterise(ss):
     return summary, dyn, reports
 
 
-def _calibration_block(reports: dict) -> dict:
+def calibration_block(reports: dict) -> dict:
+    """Each spring's mode report with the rms and largest error over all the paper's modes."""
     return {**{n: r.as_dict() for n, r in reports.items()},
             "rms_rel_error_all_modes": combined_rms(reports.values()),
             "max_abs_rel_error_all_modes": max(r.max_abs_rel_error for r in reports.values())}
@@ -44,4 +57,4 @@ def calibrate(ss) -> tuple[dict, dict]:
     fits = {n: calibrate_spring(ss.spring(n)) for n in SPRING_NAMES}
     reports = {n: r for n, (_, r) in fits.items()}
     snippet = "\n\n".join(toml_snippet(p, r) for p, r in fits.values())
-    return {"calibration": _calibration_block(reports), "toml_snippet": snippet}, fits
+    return {"calibration": calibration_block(reports), "toml_snippet": snippet}, fits

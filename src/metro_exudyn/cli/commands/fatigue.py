@@ -10,9 +10,9 @@ from metro_exudyn.analysis import ride_fatigue as rfat
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import ModelError, warn
 from metro_exudyn.model.units import KMH
-from metro_exudyn.output.fatigue_files import _case_title, write_outputs
+from metro_exudyn.output.fatigue_files import write_outputs
 from metro_exudyn.output.files import check_out_dir, staged_dir
-from metro_exudyn.output.headers import analysed, ride_case
+from metro_exudyn.output.headers import analysed, ride_case, stress_case_title
 from metro_exudyn.parts.materials import load_sn_curve
 from metro_exudyn.studies.fatigue_study import (
     SCATTER_TOTAL_S,
@@ -82,23 +82,13 @@ def _check(args):
     check_options(args.annual_km, args.scatter_records)
 
 
-
-
-
-
-
-
-
-
-
-
 def _g(v: float) -> str:
     return "inf" if v == math.inf else f"{v:.3g}"
 
 
 def text_summary(a: dict, rs: rfat.RideStress, sn, annual_km: float, files: dict | None, out,
                  header: str | None = None) -> str:
-    header = header or _case_title(rs)
+    header = header or stress_case_title(rs)
     s = sn.summary()
     lines = [f"Fatigue: {header}",
              f"  S-N: {s['description']}; N = {s['knee_cycles']:.3g} (tau_a/{s['knee_amplitude_Pa'] / 1e6:.0f} MPa)"

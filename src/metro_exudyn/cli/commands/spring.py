@@ -14,7 +14,7 @@ import numpy as np
 from metro_exudyn.output.files import check_out_dir
 from metro_exudyn.output.spring_files import write_calibration, write_characterisation
 from metro_exudyn.parts.spring import SPRING_NAMES, load_spring_set
-from metro_exudyn.studies.spring_study import BOUNDARIES, _calibration_block, _characterise, _pct, calibrate
+from metro_exudyn.studies.spring_study import BOUNDARIES, calibrate, calibration_block, characterise
 
 
 def add_arguments(parser):
@@ -31,12 +31,8 @@ def add_arguments(parser):
                         help="spring design variant (parts/variants.py), e.g. high_surge")
 
 
-
-
-
-
-
-
+def _pct(model: float, paper: float) -> str:
+    return f"{100 * (model / paper - 1):+.2f} %"
 
 
 def _text(ss, summary, dyn, reports) -> str:
@@ -61,7 +57,7 @@ def _text(ss, summary, dyn, reports) -> str:
             txt = ", ".join(f"{m.model_Hz:.1f}/{m.paper_Hz:.1f} ({100 * m.rel_error:+.1f} %)" for m in rows)
             extra = "" if len(model) == len(rows) else f"  [model has {len(model)} modes below 200 Hz]"
             lines.append(f"  {n:6s}{b:12s} {txt}{extra}")
-    cal = _calibration_block(reports)
+    cal = calibration_block(reports)
     lines.append(f"  all 16 modes: rms error {100 * cal['rms_rel_error_all_modes']:.2f} %, "
                  f"max {100 * cal['max_abs_rel_error_all_modes']:.2f} %")
     f = dyn["set_with_pad"].frequency_Hz
@@ -107,9 +103,9 @@ def run(args):
         return run_helix(ss, out, args.force)
     if args.calibrate:
         return _run_calibration(ss, out, args.force)
-    summary, dyn, reports = _characterise(ss)
+    summary, dyn, reports = characterise(ss)
     text = _text(ss, summary, dyn, reports)
     if out is not None:
-        files = write_characterisation(out, args.force, ss, summary, dyn, _calibration_block(reports))
+        files = write_characterisation(out, args.force, ss, summary, dyn, calibration_block(reports))
         text += f"\nwrote {out}/" + ", ".join(files)
     return summary, text
