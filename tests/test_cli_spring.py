@@ -90,3 +90,21 @@ def test_calibrate_prints_snippet_and_leaves_model_file(capsys):
     assert "[inner.chain]" in s["toml_snippet"] and "[outer.chain]" in s["toml_snippet"]
     assert s["calibration"]["rms_rel_error_all_modes"] <= 0.04
     assert model.read_text() == before
+
+
+def test_chain_fit_lines_one_per_mode_with_its_signed_error():
+    """The calibration text of both references (paper FE, helix): the chain's line, then every mode."""
+    import re
+
+    from metro_exudyn.cli.commands.chain_fit_text import chain_fit_lines
+    from metro_exudyn.studies.chain_calibration import mode_report
+    spring = load_spring_set().inner
+    report = mode_report(spring)
+    lines = chain_fit_lines("inner", spring.chain, report, "helix", " (note)")
+    assert len(lines) == 1 + len(report.modes) == 1 + 7          # paper §2.3: 3 fixed-fixed + 4 fixed-free
+    assert lines[0].startswith(f"  inner: n_masses {spring.chain.n_masses},") and lines[0].endswith(" (note)")
+    for line, m in zip(lines[1:], report.modes):
+        model, ref, pct = map(float, re.fullmatch(r"\s+\S+\s*\d: chain\s+(\S+) Hz vs helix\s+(\S+) Hz \((\S+) %\)",
+                                                  line).groups())
+        assert (model, ref) == (round(m.model_Hz, 2), round(m.paper_Hz, 2))
+        assert pct == pytest.approx(100 * (m.model_Hz / m.paper_Hz - 1), abs=0.006)

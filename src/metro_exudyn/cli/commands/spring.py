@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from metro_exudyn.cli.commands.chain_fit_text import chain_fit_lines
 from metro_exudyn.output.files import check_out_dir
 from metro_exudyn.output.spring_files import write_calibration, write_characterisation
 from metro_exudyn.parts.spring import SPRING_NAMES, load_spring_set
@@ -74,13 +75,8 @@ def _run_calibration(ss, out, force):
     lines = ["Chain calibration (least squares to the paper's fixed-fixed and fixed-free modes):"]
     for n, (p, r) in fits.items():
         cur = ss.spring(n).chain
-        lines.append(f"  {n}: n_masses {p.n_masses}, end_mass_ratio {p.end_mass_ratio:.4g}, "
-                     f"mass_ratio {p.mass_ratio:.4g}, end_stiffness_ratio {p.end_stiffness_ratio:.4g}; "
-                     f"rms {100 * r.rms_rel_error:.2f} %, max {100 * r.max_abs_rel_error:.2f} %"
-                     f"  (model file: N {cur.n_masses}, {cur.end_mass_ratio:.4g}, {cur.mass_ratio:.4g}, "
-                     f"{cur.end_stiffness_ratio:.4g})")
-        lines += [f"    {m.boundary:12s}{m.index}: {m.model_Hz:7.2f} Hz vs paper {m.paper_Hz:7.2f} Hz "
-                  f"({100 * m.rel_error:+.2f} %)" for m in r.modes]
+        lines += chain_fit_lines(n, p, r, "paper", f"  (model file: N {cur.n_masses}, {cur.end_mass_ratio:.4g}, "
+                                                   f"{cur.mass_ratio:.4g}, {cur.end_stiffness_ratio:.4g})")
     lines.append(f"  all modes: rms {100 * summary['calibration']['rms_rel_error_all_modes']:.2f} %")
     lines.append(f"TOML for {ss.source} (not written; paste to update):\n{snippet}")
     if out is not None:

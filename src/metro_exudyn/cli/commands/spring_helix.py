@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from metro_exudyn.cli.commands.chain_fit_text import chain_fit_lines
 from metro_exudyn.model.record import run_record
 from metro_exudyn.output.files import staged_dir, write_json
 from metro_exudyn.parts.spring import SPRING_NAMES
@@ -90,12 +91,7 @@ def run_helix_calibration(ss, out, force):
                "toml_snippet": snippet}
     lines = [f"Chain calibration against the helix model's axial modes ({Path(ss.source).name}):"]
     for n, (p, r, r0) in fits.items():
-        lines.append(f"  {n}: n_masses {p.n_masses}, end_mass_ratio {p.end_mass_ratio:.4g}, mass_ratio "
-                     f"{p.mass_ratio:.4g}, end_stiffness_ratio {p.end_stiffness_ratio:.4g}; rms "
-                     f"{100 * r.rms_rel_error:.2f} %, max {100 * r.max_abs_rel_error:.2f} % "
-                     f"(the file's chain against the helix: rms {100 * r0.rms_rel_error:.2f} %)")
-        lines += [f"    {m.boundary:12s}{m.index}: chain {m.model_Hz:7.2f} Hz vs helix {m.paper_Hz:7.2f} Hz "
-                  f"({100 * m.rel_error:+.2f} %)" for m in r.modes]
+        lines += chain_fit_lines(n, p, r, "helix", f" (the file's chain against the helix: rms {100 * r0.rms_rel_error:.2f} %)")
     lines.append(f"TOML (not written; paste to update):\n{snippet}")
     if out is not None:
         with staged_dir(out, force) as d:
