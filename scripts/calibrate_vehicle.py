@@ -6,7 +6,11 @@ Targets, constraints and what is held out: metro_exudyn.studies.vehicle_calibrat
 best candidates; prints the current model and the best candidates, the targets, and every value that
 ends within 5 % of a range edge.
 
-Usage: python scripts/calibrate_vehicle.py [--samples 300] [--refine 150] [--seed 1] [--workers 2] [--csv FILE]
+Usage: python scripts/calibrate_vehicle.py [--samples 300] [--refine 150] [--seed 1] [--workers 2]
+                                           [--executor local|dask] [--scheduler ADDR] [--csv FILE]
+
+The candidates run on the project's executor (metro_exudyn.studies.executor: a local fork pool or
+Dask), each worker's BLAS held to one thread.
 """
 from __future__ import annotations
 
@@ -14,19 +18,11 @@ import argparse
 import csv
 import sys
 import time
-from multiprocessing import Pool
 
-import numpy as np
-from scipy.stats import qmc
-
+from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.track import load_track
 from metro_exudyn.parts.vehicle import load_vehicle
 from metro_exudyn.studies import vehicle_calibration as cal
-
-
-def _evaluate(args):
-    base, tracks, p = args
-    return cal.evaluate(base, tracks, p)
 
 
 def main() -> None:
@@ -34,24 +30,20 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=300, help="Latin-hypercube candidates")
     ap.add_argument("--refine", type=int, default=150, help="local candidates around the best six")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=2, help="parallel evaluations (local processes or Dask workers)")
+    ap.add_argument("--executor", choices=("local", "dask"), default="local")
+    ap.add_argument("--scheduler", help="with --executor dask: address of a running Dask scheduler")
     ap.add_argument("--csv", help="write every candidate to this CSV")
     a = ap.parse_args()
     t0 = time.perf_counter()
     base = load_vehicle("metro_b")
     tracks = {n: load_track(n) for n in cal.TRACKS}
-    lo = np.array([r[0] for r in cal.RANGES.values()])
-    hi = np.array([r[1] for r in cal.RANGES.values()])
-    draw = lambda x: dict(zip(cal.RANGES, map(float, np.clip(x, lo, hi))))
-    unit = qmc.LatinHypercube(d=len(lo), seed=a.seed).random(a.samples)
-    rng = np.random.default_rng(a.seed)
-    with Pool(a.workers) as pool:
-        rows = pool.map(_evaluate, [(base, tracks, draw(lo + u * (hi - lo))) for u in unit])
-        best = sorted(rows, key=lambda r: r["score"])[:6]
-        local = [draw(np.array([b[k] for k in cal.RANGES]) + rng.normal(0, 0.06, len(lo)) * (hi - lo))
-                 for b in (best[rng.integers(len(best))] for _ in range(a.refine))]
-        rows += pool.map(_evaluate, [(base, tracks, p) for p in local])
-    rows.sort(key=lambda r: r["score"])
+    try:
+        rows = cal.search(base, tracks, a.samples, a.refine, a.seed, a.executor,
+                          None if a.scheduler else a.workers, a.scheduler)
+    except ModelError as e:
+        print(f"calibrate_vehicle: error: {e}", file=sys.stderr)
+        sys.exit(2)
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))

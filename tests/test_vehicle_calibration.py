@@ -87,3 +87,33 @@ def test_default_vehicle_meets_targets_and_plausibility_constraints():
     assert 0.8 <= r["car_body_bounce_Hz"] <= 1.2 and 0.1 <= r["car_body_bounce_damping_ratio"] <= 0.3, r
     assert 0.15 <= r["bogie_damping_ratio_min"] and r["bogie_damping_ratio_max"] <= 0.5, r
     assert cal.meets_everything(r, tracks)
+
+
+def test_script_runs_its_candidates_on_the_project_executor():
+    """No pool of its own (it would start a BLAS thread pool per worker): the search is the library's."""
+    mods = _imports(ROOT / "scripts/calibrate_vehicle.py")
+    assert not {"multiprocessing", "concurrent.futures"} & mods
+    assert "cal.search(" in (ROOT / "scripts/calibrate_vehicle.py").read_text()
+    assert "metro_exudyn.studies.executor" in _imports(ROOT / "src/metro_exudyn/studies/vehicle_calibration.py")
+
+
+@pytest.mark.slow
+def test_search_gives_the_same_candidates_on_two_workers_as_serially():
+    """3 + 2 candidates: the fork pool returns every row, in the serial run's order, scores sorted."""
+    base = load_vehicle()
+    tracks = {n: load_track(n) for n in cal.TRACKS}
+    serial = cal.search(base, tracks, samples=3, refine=2, seed=4, workers=1)
+    pooled = cal.search(base, tracks, samples=3, refine=2, seed=4, workers=2)
+    assert len(serial) == 5
+    assert [r["score"] for r in serial] == sorted(r["score"] for r in serial)
+    assert len(pooled) == len(serial)
+    for a, b in zip(pooled, serial):          # spring_set_load_N is NaN (not solved) in both
+        assert a == pytest.approx(b, rel=1e-9, nan_ok=True)
+    for r in serial:
+        assert all(lo <= r[k] <= hi for k, (lo, hi) in cal.RANGES.items())
+
+
+def test_search_rejects_no_samples():
+    from metro_exudyn.model.config import ModelError
+    with pytest.raises(ModelError, match="--samples 0"):
+        cal.search(load_vehicle(), {}, samples=0)

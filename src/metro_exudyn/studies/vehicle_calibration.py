@@ -31,6 +31,7 @@ targets the most typical values win instead of an arbitrary one.
 from __future__ import annotations
 
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 
@@ -144,3 +145,64 @@ def meets_everything(r: dict, tracks: dict) -> bool:
             and BOGIE_ZETA_RANGE[0] <= r["bogie_damping_ratio_min"]
             and r["bogie_damping_ratio_max"] <= BOGIE_ZETA_RANGE[1]
             and FULL_CAR_MASS_RANGE_T[0] <= r["full_car_t"] <= FULL_CAR_MASS_RANGE_T[1])
+
+
+def _evaluate_numbered(base: Vehicle, tracks: dict, item: tuple[int, dict]) -> tuple[int, dict]:
+    number, p = item
+    return number, evaluate(base, tracks, p)
+
+
+def _evaluate_all(base: Vehicle, tracks: dict, candidates: list[dict], executor: str, workers: int | None,
+                  scheduler: str | None) -> list[dict]:
+    """``evaluate`` over ``candidates`` on the project's executor, results in the candidates' order."""
+    from metro_exudyn.studies.executor import execute
+    rows = [None] * len(candidates)
+    job = partial(_evaluate_numbered, base, tracks)
+    for _, result, err in execute(job, list(enumerate(candidates)), executor, workers, scheduler):
+        if err is not None:
+            raise err
+        number, row = result
+        rows[number] = row
+    return rows
+
+
+def search(base: Vehicle, tracks: dict, samples: int = 300, refine: int = 150, seed: int = 1,
+           executor: str = "local", workers: int | None = 2, scheduler: str | None = None) -> list[dict]:
+    """Latin-hypercube search within :data:`RANGES`, then a local refinement around the best six.
+
+    Parameters
+    ----------
+    base : Vehicle
+        The vehicle whose :data:`RANGES` values are searched (everything else is kept).
+    tracks : dict
+        Track name -> Track, carrying the paper's P2 frequency (:data:`TRACKS`).
+    samples : int
+        Latin-hypercube candidates.
+    refine : int
+        Local candidates: a Gaussian step (6 % of each range width) from one of the six best.
+    seed : int
+        Seed of the hypercube and the refinement steps.
+    executor, workers, scheduler
+        Where the candidates run (:func:`metro_exudyn.studies.executor.execute`: a local fork pool
+        or Dask, each worker's BLAS held to one thread).
+
+    Returns
+    -------
+    list of dict
+        Every candidate's :func:`evaluate` row (``samples + refine`` rows), lowest score first.
+    """
+    from scipy.stats import qmc
+    if samples < 1 or refine < 0:
+        from metro_exudyn.model.config import ModelError
+        raise ModelError(f"--samples {samples} / --refine {refine} not allowed (allowed: samples >= 1, refine >= 0)")
+    lo = np.array([r[0] for r in RANGES.values()])
+    hi = np.array([r[1] for r in RANGES.values()])
+    draw = lambda x: dict(zip(RANGES, map(float, np.clip(x, lo, hi))))
+    unit = qmc.LatinHypercube(d=len(lo), seed=seed).random(samples)
+    rng = np.random.default_rng(seed)
+    rows = _evaluate_all(base, tracks, [draw(lo + u * (hi - lo)) for u in unit], executor, workers, scheduler)
+    best = sorted(rows, key=lambda r: r["score"])[:6]
+    local = [draw(np.array([b[k] for k in RANGES]) + rng.normal(0, 0.06, len(lo)) * (hi - lo))
+             for b in (best[rng.integers(len(best))] for _ in range(refine))]
+    rows += _evaluate_all(base, tracks, local, executor, workers, scheduler)
+    return sorted(rows, key=lambda r: r["score"])
