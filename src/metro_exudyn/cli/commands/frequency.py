@@ -38,10 +38,6 @@ def _tracks(text: str) -> list[str]:
     return names
 
 
-
-
-
-
 def _text(s: dict) -> str:
     st = s["settings"]
     model = s["inputs"]["model"]
@@ -76,8 +72,6 @@ def _text(s: dict) -> str:
     if "files" in s:
         lines.append(f"Files in {s['out_dir']}: " + ", ".join(s["files"].values()))
     return "\n".join(lines)
-
-
 
 
 def run(args):

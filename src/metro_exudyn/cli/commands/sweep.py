@@ -81,12 +81,6 @@ def settings_from_args(args) -> SweepSettings:
     return s
 
 
-
-
-
-
-
-
 def _summary(result, out, files, temporary: bool) -> dict:
     return {"variants": variant_designs(result.grid), "n_cases": len(result.grid.cases()),
             "n_computed": len(result.computed),
