@@ -293,3 +293,21 @@ def test_fig11_plot_writes_a_png(tmp_path, aar5, corr):
     out = tmp_path / "fig11.png"
     third_octave_roughness(out, curves, V, note="test")
     assert out.stat().st_size > 10_000
+
+
+def test_split_package_keeps_every_public_name_and_each_module_has_one_job():
+    """parts/roughness is a package (spectra, realisations, file input): the names the rest of the code
+    imports from ``metro_exudyn.parts.roughness`` are all still there, each from its own module."""
+    import importlib
+    from pathlib import Path
+    public = {"DEFAULT_F_MIN_HZ", "DEFAULT_F_MAX_HZ", "POINTS_PER_WAVELENGTH", "LEVEL_UNIT", "REALISATIONS", "AarPsd",
+              "BandPsd", "WavelengthBand", "default_band", "grid_spacing", "RoughnessSpec", "load_roughness",
+              "corrugation_levels", "load_spectrum_csv", "load_profile_csv", "PROFILE_COLUMNS", "SPECTRUM_COLUMNS",
+              "CSV_FORMATS", "open_roughness", "open_spectrum", "RoughnessProfile", "realise", "realise_profile"}
+    assert set(rg.__all__) == public and all(hasattr(rg, n) for n in public)
+    home = {"AarPsd": "psd", "RoughnessSpec": "psd", "corrugation_levels": "psd", "realise": "realisation",
+            "RoughnessProfile": "realisation", "load_roughness": "files", "open_roughness": "files"}
+    for name, module in home.items():
+        assert getattr(rg, name) is getattr(importlib.import_module(f"metro_exudyn.parts.roughness.{module}"), name)
+    for path in Path(rg.__file__).parent.glob("*.py"):
+        assert len(path.read_text().splitlines()) <= 300, path.name

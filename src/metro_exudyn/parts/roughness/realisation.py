@@ -1,0 +1,135 @@
+"""Roughness profiles: seeded realisations of a spectrum and profiles evaluated anywhere along the rail.
+
+Seeded Gaussian realisations as random-phase cosine sums with exact amplitudes (Shinozuka &
+Jan 1972, J. Sound Vib. 25(1)): line k carries mean square a_k^2 / 2 = int over its cell of S,
+so that the variance of a realisation equals the integral of S over the band; built by one IFFT.
+A near-periodic corrugation model puts its bands on drifting-phase sinusoids instead
+(:mod:`metro_exudyn.parts.roughness.near_periodic`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import fft as _fft
+from scipy.interpolate import CubicSpline
+
+from metro_exudyn.model.config import ModelError
+from metro_exudyn.parts.roughness.psd import POINTS_PER_WAVELENGTH, RoughnessSpec, WavelengthBand, grid_spacing
+
+
+class RoughnessProfile:
+    """z(x) on a grid, evaluated anywhere by interpolation (vectorised ``__call__``).
+
+    A realisation is periodic (a Fourier series): x wraps modulo ``period_m``.  A measured
+    profile is not: x outside [x_min, x_max] raises ValueError (check ``covers`` first)."""
+
+    def __init__(self, x, z, *, periodic: bool, period_m: float | None = None,
+                 kind: str = "linear", source: str = "", seed: int | None = None,
+                 band: WavelengthBand | None = None):
+        x = np.asarray(x, dtype=float)
+        z = np.asarray(z, dtype=float)
+        if periodic:
+            if period_m is None:
+                raise ValueError("a periodic profile needs period_m")
+            x = np.append(x, x[0] + period_m)   # close the period so interpolation wraps
+            z = np.append(z, z[0])
+        if kind not in ("linear", "cubic"):
+            raise ValueError(f"kind '{kind}' not allowed (allowed: linear, cubic)")
+        self.x, self.z = x, z
+        self.periodic, self.period_m, self.kind = periodic, period_m, kind
+        self.source, self.seed, self.band = source, seed, band
+        self._spline = (CubicSpline(x, z, bc_type="periodic" if periodic else "not-a-knot")
+                        if kind == "cubic" else None)
+
+    @property
+    def x_min(self) -> float:
+        return float(self.x[0])
+
+    @property
+    def x_max(self) -> float:
+        return float(self.x[-1])
+
+    @property
+    def max_spacing_m(self) -> float:
+        return float(np.max(np.diff(self.x)))
+
+    def covers(self, x_lo: float, x_hi: float) -> bool:
+        return self.periodic or (x_lo >= self.x_min and x_hi <= self.x_max)
+
+    def __call__(self, x):
+        q = np.asarray(x, dtype=float)
+        if self.periodic:
+            q = self.x[0] + np.mod(q - self.x[0], self.period_m)
+        elif q.size and (np.min(q) < self.x_min or np.max(q) > self.x_max):
+            raise ValueError(f"x {np.min(q):g}..{np.max(q):g} m outside the profile "
+                             f"{self.x_min:g}..{self.x_max:g} m ({self.source})")
+        if self._spline is not None:
+            return self._spline(q)
+        return np.interp(q, self.x, self.z)
+
+    def samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """The grid (one period for a realisation, without the closing point)."""
+        if self.periodic:
+            return self.x[:-1], self.z[:-1]
+        return self.x, self.z
+
+
+def realise(spec: RoughnessSpec, length_m: float, seed: int, band: WavelengthBand,
+            dx: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Gaussian realisation z(x) [m] on x = 0, dx, .., (N-1) dx with period N dx >= length_m.
+
+    Random phases from numpy default_rng(seed); amplitudes exact, a_k^2 / 2 = int of S over line
+    k's wavenumber cell clipped to ``band``, so var(z) over the period = spec.mean_square(band)."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ModelError(f"seed {seed!r} not allowed (allowed: an integer >= 0)")
+    dx_max = grid_spacing(band)
+    dx = dx_max if dx is None else float(dx)
+    if not 0 < dx <= dx_max * (1 + 1e-12):
+        raise ModelError(f"grid spacing {dx:g} m out of range (allowed: 0 < dx <= {dx_max:g} m = "
+                         f"shortest wavelength {band.min_m:g} m / {POINTS_PER_WAVELENGTH})")
+    if not length_m >= band.max_m:
+        raise ModelError(f"profile length {length_m:g} m out of range (allowed: >= longest "
+                         f"wavelength {band.max_m:g} m)")
+    n = _fft.next_fast_len(int(math.ceil(length_m / dx)), real=True)
+    n += n % 2
+    d_om = 2.0 * math.pi / (n * dx)
+    k = np.arange(1, n // 2)
+    om_lo, om_hi = band.omega_range
+    cell_lo = np.clip((k - 0.5) * d_om, om_lo, om_hi)
+    cell_hi = np.clip((k + 0.5) * d_om, om_lo, om_hi)
+    power = np.where(cell_hi > cell_lo, spec.mean_square(cell_lo, cell_hi), 0.0)  # a_k^2 / 2
+    amp = np.sqrt(2.0 * power)
+    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi, k.size)
+    spectrum = np.zeros(n // 2 + 1, dtype=complex)
+    spectrum[1:n // 2] = 0.5 * n * amp * np.exp(1j * phase)
+    z = _fft.irfft(spectrum, n)
+    return np.arange(n) * dx, z
+
+
+def _realise_near_periodic(spec: RoughnessSpec, length_m: float, seed: int, band: WavelengthBand,
+                           dx: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Background as random phases (:func:`realise`), the bands as drifting-phase sinusoids
+    (:func:`metro_exudyn.parts.roughness.near_periodic.drifting_lines`), each carrying its band's mean square."""
+    from dataclasses import replace
+
+    from metro_exudyn.parts.roughness.near_periodic import drifting_lines
+    x, z = realise(replace(spec, bands=None, realisation="random_phase"), length_m, seed, band, dx)
+    om_lo, om_hi = band.omega_range
+    centres = 2.0 * np.pi / np.asarray(spec.bands.wavelength_m)
+    band_ms = np.asarray(spec.bands.psd_values) * np.diff(np.asarray(spec.bands.omega_edges))
+    keep = (centres >= om_lo) & (centres <= om_hi)
+    return x, z + drifting_lines(x, centres[keep], band_ms[keep], spec.coherence_length_m,
+                                 np.random.default_rng([seed, 1]))
+
+
+def realise_profile(spec: RoughnessSpec, length_m: float, seed: int, band: WavelengthBand,
+                    dx: float | None = None, kind: str = "linear") -> RoughnessProfile:
+    """:func:`realise` (or, for a near-periodic corrugation model, :func:`_realise_near_periodic`)
+    wrapped as a periodic :class:`RoughnessProfile`."""
+    if spec.realisation == "near_periodic":
+        x, z = _realise_near_periodic(spec, length_m, seed, band, dx)
+    else:
+        x, z = realise(spec, length_m, seed, band, dx)
+    return RoughnessProfile(x, z, periodic=True, period_m=x[1] * x.size, kind=kind,
+                            source=f"{spec.name} realisation", seed=seed, band=band)
