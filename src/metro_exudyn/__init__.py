@@ -8,9 +8,10 @@ and the command line stay cheap::
 """
 from metro_exudyn.model.version import __version__
 
-_API = ("ride", "frequency", "compare", "fatigue", "load_vehicle", "load_track", "load_spring_set",
-        "load_roughness", "load_sn_curve", "RideRun", "FrequencyRun", "CompareRun", "FatigueRun",
-        "History", "Spectrum", "ModelError")
+_API = ("ride", "frequency", "compare", "fatigue", "spring", "sweep", "assess", "uncertainty", "load_vehicle",
+        "load_track", "load_spring_set", "load_roughness", "load_sn_curve", "RideRun", "FrequencyRun",
+        "CompareRun", "FatigueRun", "SpringRun", "SweepRun", "AssessRun", "UncertaintyRun", "History",
+        "Spectrum", "ModelError")
 
 __all__ = ["__version__", *_API]
 

@@ -1,4 +1,6 @@
-"""The public Python API: the ride, the frequency model, their comparison and the fatigue estimate.
+"""The public Python API: the ride, the frequency model, their comparison, the fatigue estimate, the
+spring set on its own (chain or helix), the parameter sweep, the service life on a line and the
+uncertainty study.
 
 Everything here is importable from :mod:`metro_exudyn` itself::
 
@@ -23,6 +25,8 @@ from metro_exudyn.api.compare_run import CompareRun
 from metro_exudyn.api.fatigue_run import FatigueRun, run_fatigue
 from metro_exudyn.api.frequency_run import FrequencyRun
 from metro_exudyn.api.ride_run import RideRun
+from metro_exudyn.api.spring_run import SpringRun, spring
+from metro_exudyn.api.study_runs import AssessRun, SweepRun, UncertaintyRun, assess, sweep, uncertainty
 from metro_exudyn.api.values import History, Spectrum, check_choice
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.model.units import KMH
@@ -34,9 +38,10 @@ from metro_exudyn.parts.vehicle import load_vehicle
 from metro_exudyn.solvers.ride import RideSettings
 from metro_exudyn.studies.compare import CompareSettings
 
-__all__ = ["ride", "frequency", "compare", "fatigue", "load_vehicle", "load_track", "load_spring_set",
-           "load_roughness", "load_sn_curve", "RideRun", "FrequencyRun", "CompareRun", "FatigueRun",
-           "History", "Spectrum", "ModelError"]
+__all__ = ["ride", "frequency", "compare", "fatigue", "spring", "sweep", "assess", "uncertainty", "load_vehicle",
+           "load_track", "load_spring_set", "load_roughness", "load_sn_curve", "RideRun", "FrequencyRun",
+           "CompareRun", "FatigueRun", "SpringRun", "SweepRun", "AssessRun", "UncertaintyRun", "History",
+           "Spectrum", "ModelError"]
 
 _RIDE = RideSettings()
 _COMPARE = CompareSettings()
@@ -157,13 +162,16 @@ def compare(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / K
 
     Parameters
     ----------
-    track : str or list of str
-        Track names or TOML files (names, not loaded objects: the rides run in worker processes).
-    roughness : str or path
+    track : str, path, Track or a list of them
+        Track names, TOML files or :func:`load_track` results.
+    roughness : str, path or RoughnessSpec
         A roughness spectrum (the rides realise it with seeds 1..``seeds``).
     speed_kmh : float
         Running speed [km/h].
-    vehicle : str or path
+    vehicle : str, path or Vehicle
+        The rides run in worker processes that load their models from files, so a loaded model
+        (track, vehicle, roughness) must be what its file holds (one changed with
+        ``dataclasses.replace`` raises ModelError: write it to a TOML file instead).
     mode : {"like-for-like", "model-form"}
         like-for-like: linearised-contact ride against the viscous frequency model on the ride's
         modal track (isolates the solution methods); model-form: the default Hertz ride against
@@ -186,11 +194,11 @@ def compare(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / K
     CompareRun
     """
     from metro_exudyn.studies.compare import compare as run_compare
-    tracks = tuple([track] if isinstance(track, (str, Path)) else track)
-    for name, value in (("vehicle", vehicle), ("roughness", roughness), *(("track", t) for t in tracks)):
-        if not isinstance(value, (str, Path)):     # the rides run in worker processes from names
-            raise ModelError(f"{name} {type(value).__name__} not allowed in compare (allowed: a model name or file)")
-    settings = CompareSettings(tracks=tuple(str(t) for t in tracks), roughness=str(roughness), vehicle=str(vehicle),
+    tracks = tuple(track) if isinstance(track, (list, tuple)) else (track,)
+    tracks = tuple(_model_file("track", t, load_track) for t in tracks)
+    vehicle = _model_file("vehicle", vehicle, load_vehicle)
+    roughness = _model_file("roughness", roughness, load_roughness)
+    settings = CompareSettings(tracks=tracks, roughness=roughness, vehicle=vehicle,
                                speed=_speed(speed_kmh), duration=duration_s, run_in=run_in_s, seeds=seeds, mode=mode,
                                segment_s=segment_s, dt=dt_s, workers=workers)
     settings.validate()
@@ -199,6 +207,24 @@ def compare(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / K
         return CompareRun(run_compare(settings, progress))
     except RuntimeError as e:          # a diverged ride
         raise ModelError(str(e)) from None
+
+
+def _model_file(kind: str, value, load: Callable) -> str:
+    """What a worker process loads ``value`` from: a name or file as given, or a loaded model's file
+    (by name for an embedded model) when the model is what that file holds."""
+    if isinstance(value, (str, Path)):
+        return str(value)
+    source = getattr(value, "source", "")
+    if not source or not Path(source).is_file():
+        raise ModelError(f"{kind} {type(value).__name__} not allowed in compare: it has no model file "
+                         "(allowed: a model name, a file, or a loaded model)")
+    if load(source) != value:
+        raise ModelError(f"{kind} {type(value).__name__}: differs from its file {source} (changed after loading?); "
+                         "compare's rides load their models from files (allowed: a model name, a file, or a loaded "
+                         "model as its file holds it)")
+    from metro_exudyn.model.config import models_dir
+    embedded = models_dir() / kind / Path(source).name
+    return Path(source).stem if embedded.is_file() and embedded.resolve() == Path(source).resolve() else str(source)
 
 
 def fatigue(ride: RideRun | str | Path | None = None, *, sn_curve="spring_steel", residue: str = "half",

@@ -30,3 +30,13 @@ def write_calibration(out: Path, force: bool, ss, summary: dict, snippet: str) -
         write_json(d / "summary.json", {**summary, "run_record": run_record(spring_set=ss)})
         (d / "chain_calibration.toml").write_text(snippet + "\n", encoding="utf-8")
     return ["summary.json", "chain_calibration.toml"]
+
+
+def write_helix_characterisation(out: Path, force: bool, ss, summary: dict) -> list[str]:
+    """summary.json (with the run record) and helix_dynamic_stiffness.png of the helix model
+    (``summary["dynamic_stiffness"]``), whole or not at all."""
+    from metro_exudyn.output.figures.helix_spring import helix_dynamic_stiffness_figure
+    with staged_dir(out, force) as d:
+        write_json(d / "summary.json", {**summary, "run_record": run_record(spring_set=ss)})
+        helix_dynamic_stiffness_figure(d / "helix_dynamic_stiffness.png", summary["dynamic_stiffness"], ss)
+    return ["summary.json", "helix_dynamic_stiffness.png"]

@@ -115,3 +115,16 @@ def variant_designs(grid) -> dict | None:
         rep = check_variant(apply_variant(name, base), base, name)
         out[name] = {**to_jsonable(rep), "feasible": rep.feasible}
     return out
+
+
+def sweep_summary(result, out_dir: Path | str | None, files: dict | None) -> dict:
+    """The sweep's ``--json`` document: counts, the grid, every row, the spring variants' designs and
+    where the files are (``out_dir`` None: run in a temporary store, nothing kept)."""
+    from metro_exudyn.studies.sweep.case import base_vehicle
+    return {"variants": variant_designs(result.grid), "n_cases": len(result.grid.cases()),
+            "n_computed": len(result.computed),
+            "n_resumed": len(result.resumed), "n_failed": len(result.failed), "failed": result.failed,
+            "wall_time_s": result.wall_time_s, "executor": result.executor, "workers": result.workers,
+            "grid": result.grid.spec(), "rows": result.rows,
+            "wheelbase_m": 2.0 * base_vehicle(result.grid.settings.vehicle).semi_wheelbase,
+            "out_dir": None if out_dir is None else str(out_dir), "files": files}
