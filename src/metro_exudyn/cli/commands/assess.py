@@ -3,14 +3,8 @@ annual mileage) from the damage of every distinct condition, run once each throu
 engine (resumable), in the time or the frequency domain (:mod:`metro_exudyn.studies.service_life`)."""
 from __future__ import annotations
 
-import shutil
-import tempfile
-from pathlib import Path
-
-from metro_exudyn.output.assess_files import assessment_summary, write_files
-from metro_exudyn.parts.duty import load_duty
+from metro_exudyn.api.study_runs import run_assess_study
 from metro_exudyn.solvers.ride import RideSettings
-from metro_exudyn.studies.service_life.assess import assess
 from metro_exudyn.studies.sweep import DAMPING, DOMAINS, EXECUTORS, SweepSettings
 
 DEFAULT_SEEDS = 3
@@ -77,21 +71,8 @@ def _text(s: dict) -> str:
 
 
 def run(args):
-    duty = load_duty(args.file)              # a bad file fails here, before anything is written
-    settings = _settings(args)
-    settings.validate()
-    temporary = args.out is None
-    out = Path(tempfile.mkdtemp(prefix="metro-exudyn-assess-")) if temporary else Path(args.out)
-    try:
-        a = assess(duty, out, domain=args.domain, seeds=DEFAULT_SEEDS if args.seeds is None else args.seeds,
-                   settings=settings,
-                   survival_probability=args.survival, executor=args.executor, workers=args.workers,
-                   scheduler=args.scheduler, force=args.force and not temporary)
-        s = assessment_summary(a, None if temporary else str(out))
-        if not temporary:
-            write_files(out, a, s)
-        s.pop("runs")
-    finally:
-        if temporary:
-            shutil.rmtree(out, ignore_errors=True)
-    return s, _text(s)
+    result = run_assess_study(args.file, args.out, domain=args.domain,
+                              seeds=DEFAULT_SEEDS if args.seeds is None else args.seeds, settings=_settings(args),
+                              survival_probability=args.survival, executor=args.executor, workers=args.workers,
+                              scheduler=args.scheduler, force=args.force)
+    return result.summary, _text(result.summary)

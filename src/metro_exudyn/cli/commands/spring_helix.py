@@ -10,6 +10,7 @@ from pathlib import Path
 from metro_exudyn.cli.commands.chain_fit_text import chain_fit_lines
 from metro_exudyn.model.record import run_record
 from metro_exudyn.output.files import staged_dir, write_json
+from metro_exudyn.output.spring_files import write_helix_characterisation
 from metro_exudyn.parts.spring import SPRING_NAMES
 from metro_exudyn.studies.chain_calibration import toml_snippet
 from metro_exudyn.studies.helix_calibration import calibrate_against_helix
@@ -72,11 +73,8 @@ def run_helix(ss, out, force):
         text += (f"\n  {n:6s} dip {h['first_k11_dip_Hz']:.1f} | {c['first_k11_dip_Hz']:.1f}, "
                  f"peak {h['first_k12_peak_Hz']:.1f} | {c['first_k12_peak_Hz']:.1f}")
     if out is not None:
-        from metro_exudyn.output.figures.helix_spring import helix_dynamic_stiffness_figure
-        with staged_dir(out, force) as d:
-            write_json(d / "summary.json", {**summary, "run_record": run_record(spring_set=ss)})
-            helix_dynamic_stiffness_figure(d / "helix_dynamic_stiffness.png", dyn, ss)
-        text += f"\nwrote {out}/summary.json, helix_dynamic_stiffness.png"
+        files = write_helix_characterisation(out, force, ss, summary)
+        text += f"\nwrote {out}/" + ", ".join(files)
     return summary, text
 
 

@@ -3,14 +3,10 @@ design variants, fastener stiffness, ...), in parallel over local processes or a
 resume after interruption, a results table and coincidence maps (:mod:`metro_exudyn.studies.sweep`)."""
 from __future__ import annotations
 
-import shutil
-import tempfile
-from pathlib import Path
-
+from metro_exudyn.api.study_runs import run_sweep_study
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.output.headers import named_model
-from metro_exudyn.output.sweep_files import variant_designs, write_figures
 from metro_exudyn.solvers.ride import RideSettings
 from metro_exudyn.studies.sweep import (
     DAMPING,
@@ -18,11 +14,7 @@ from metro_exudyn.studies.sweep import (
     EXECUTORS,
     SweepSettings,
     column_name,
-    make_grid,
-    run_sweep,
-    write_results,
 )
-from metro_exudyn.studies.sweep.case import base_vehicle
 from metro_exudyn.studies.sweep.grid import file_path
 
 DEFAULT_PARAMS = ("track=slab60,slab20,booted",)
@@ -79,16 +71,6 @@ def settings_from_args(args) -> SweepSettings:
                       contact=args.contact or d.contact, damping=args.damping or "hysteretic")
     s.validate()
     return s
-
-
-def _summary(result, out, files, temporary: bool) -> dict:
-    return {"variants": variant_designs(result.grid), "n_cases": len(result.grid.cases()),
-            "n_computed": len(result.computed),
-            "n_resumed": len(result.resumed), "n_failed": len(result.failed), "failed": result.failed,
-            "wall_time_s": result.wall_time_s, "executor": result.executor, "workers": result.workers,
-            "grid": result.grid.spec(), "rows": result.rows,
-            "wheelbase_m": 2.0 * base_vehicle(result.grid.settings.vehicle).semi_wheelbase,
-            "out_dir": None if temporary else str(out), "files": None if temporary else files}
 
 
 def _text(s: dict) -> str:
@@ -154,22 +136,6 @@ def _text(s: dict) -> str:
 
 def run(args):
     settings = settings_from_args(args)
-    grid = make_grid(args.param or DEFAULT_PARAMS, settings, args.seeds)
-    temporary = args.out is None      # no --out: a throw-away store, results only printed
-    out = Path(tempfile.mkdtemp(prefix="metro-exudyn-sweep-")) if temporary else Path(args.out)
-    try:
-        result = run_sweep(grid, out, args.executor, args.workers, args.scheduler, force=args.force,
-                           progress=not (args.no_progress or args.json))
-        files = {}
-        if result.rows:
-            files = write_results(out, result)
-            files.update(write_figures(out, result))
-        s = _summary(result, out, files, temporary)
-    finally:
-        if temporary:
-            shutil.rmtree(out, ignore_errors=True)
-    if result.failed:
-        first = next(iter(result.failed.values()))
-        raise ModelError(f"{len(result.failed)} of {s['n_cases']} cases failed (first: {first}); finished "
-                         f"cases are stored{'' if temporary else ' in ' + str(out)}: rerun to retry the others")
-    return s, _text(s)
+    result = run_sweep_study(args.param or DEFAULT_PARAMS, settings, args.seeds, args.out, args.executor,
+                             args.workers, args.scheduler, args.force, progress=not (args.no_progress or args.json))
+    return result.summary, _text(result.summary)
