@@ -3,17 +3,14 @@ what the paper leaves out (Morris screening, Sobol indices, probabilities, 5/50/
 :mod:`metro_exudyn.studies.uncertainty`)."""
 from __future__ import annotations
 
-import shutil
+import os
 import sys
-import tempfile
 from dataclasses import replace
-from pathlib import Path
 
 from metro_exudyn.model.config import ModelError
-from metro_exudyn.output.uncertainty_files import write_files
 from metro_exudyn.studies.executor import EXECUTORS
-from metro_exudyn.studies.uncertainty import UncertaintySettings, run_uncertainty
-from metro_exudyn.studies.uncertainty.report import HEADLINE, summary
+from metro_exudyn.studies.uncertainty import UncertaintySettings
+from metro_exudyn.studies.uncertainty.report import HEADLINE
 
 
 def add_arguments(parser):
@@ -85,23 +82,11 @@ def _text(doc: dict) -> str:
 
 
 def run(args):
+    from metro_exudyn.api.study_runs import run_uncertainty_study
     settings = settings_from_args(args)
-    temporary = args.out is None
-    out = Path(tempfile.mkdtemp(prefix="metro-exudyn-uncertainty-")) if temporary else Path(args.out)
-    if not temporary and out.exists() and not out.is_dir():
-        raise ModelError(f"--out {out}: exists and is not a directory")
+    if args.out is not None and os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise ModelError(f"--out {args.out}: exists and is not a directory")
     progress = None if args.json else (lambda msg: print(f"uncertainty: {msg}", file=sys.stderr))
-    try:
-        result = run_uncertainty(settings, out, args.executor, args.workers, args.scheduler, force=args.force,
-                                 progress=progress)
-        doc = summary(result)
-        if not temporary:
-            write_files(out, result, doc)
-    finally:
-        if temporary:
-            shutil.rmtree(out, ignore_errors=True)
-    if doc["failed"]:
-        first = next(iter(doc["failed"].values()))
-        raise ModelError(f"{len(doc['failed'])} samples failed (first: {first}); evaluated samples are stored"
-                         f"{'' if temporary else ' in ' + str(out)}: rerun to retry the others")
+    doc = run_uncertainty_study(settings, args.out, args.executor, args.workers, args.scheduler, args.force,
+                                progress).summary
     return doc, _text(doc)
