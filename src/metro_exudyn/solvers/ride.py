@@ -176,19 +176,27 @@ def run_ride(vehicle: Vehicle, track_model, profile: Callable, settings: RideSet
     state = {"k": 0}
     report_every = max(1, n_steps // 100)
 
+    # the pre-step runs once per step (~15 % of the integration's CPU time at one Newton iteration
+    # per step): plain Python floats and bound methods, no numpy scalars in the loop
+    r_rows = r_steps.tolist()
+    get_q, get_q_t = mbs.systemData.GetODE2Coordinates, mbs.systemData.GetODE2Coordinates_t
+    set_variable = esym.variables.Set
+    record_index = h.record_index
+    inv_dt = 1.0 / settings.dt
+
     def record(k_rec):
-        Q[k_rec] = np.asarray(mbs.systemData.GetODE2Coordinates())[h.record_index]
-        Qd[k_rec] = np.asarray(mbs.systemData.GetODE2Coordinates_t())[h.record_index]
+        Q[k_rec] = get_q()[record_index]
+        Qd[k_rec] = get_q_t()[record_index]
 
     def pre_step(mbs_, t):
         # t is the end of the coming step; the stored state is that of the previous step end
-        k = int(round(t / settings.dt))
+        k = int(t * inv_dt + 0.5)
         k_prev = k - 1
         if k_prev >= 0 and k_prev % every == 0 and k_prev // every < n_rec:
             record(k_prev // every)
         k = min(k, n_steps)
-        for i, nm in enumerate(names):
-            esym.variables.Set(nm, float(r_steps[k, i]))
+        for nm, r in zip(names, r_rows[k]):
+            set_variable(nm, r)
         if progress is not None and k % report_every == 0:
             progress(t / settings.duration)
         if moving:
@@ -213,7 +221,7 @@ def run_ride(vehicle: Vehicle, track_model, profile: Callable, settings: RideSet
     ss.timeIntegration.generalizedAlpha.spectralRadius = settings.spectral_radius
     # moving: massless coupling rows make M singular; the static start has zero accelerations
     ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = not moving
-    t_wall = time.perf_counter()
+    t_wall, t_cpu = time.perf_counter(), time.process_time()
     printing = exu.config.printToConsole
     exu.config.printToConsole = False          # Exudyn's own failure banner would pollute --json
     try:
@@ -223,6 +231,7 @@ def run_ride(vehicle: Vehicle, track_model, profile: Callable, settings: RideSet
     finally:
         exu.config.printToConsole = printing
     wall = time.perf_counter() - t_wall
+    cpu = time.process_time() - t_cpu   # this process only: a speed measure that other jobs on the cores do not distort
     if ok is False:
         raise RuntimeError(_divergence_message(state["k"], settings, r_steps, "solver returned failure"))
     if n_steps % every == 0:
@@ -230,8 +239,18 @@ def run_ride(vehicle: Vehicle, track_model, profile: Callable, settings: RideSet
     if not np.all(np.isfinite(Q)):
         bad = int(np.argmax(~np.all(np.isfinite(Q), axis=1)))
         raise RuntimeError(_divergence_message(bad * every, settings, r_steps, "non-finite coordinates"))
-    return _postprocess(vehicle, track_model, profile, settings, h, mbs, Q, Qd, t_rec, wheel_loads, wall,
-                        seg_static)
+    res = _postprocess(vehicle, track_model, profile, settings, h, mbs, Q, Qd, t_rec, wheel_loads, wall,
+                       seg_static)
+    res.info.update(integration_statistics(mbs, n_steps, cpu))
+    return res
+
+
+def integration_statistics(mbs, n_steps: int, cpu_time_s: float) -> dict:
+    """CPU time of the integration and the Newton statistics of the solver Exudyn stored in ``mbs.sys``."""
+    iterations = mbs.sys["dynamicSolver"].it
+    return {"integration_cpu_time_s": cpu_time_s, "time_steps": n_steps,
+            "newton_iterations_per_step": iterations.newtonStepsCount / max(n_steps, 1),
+            "jacobian_updates": int(iterations.newtonJacobiCount)}
 
 
 def _postprocess(vehicle, track_model, profile, settings, h: RideHandles, mbs, Q, Qd, t_rec, wheel_loads,
