@@ -53,8 +53,11 @@ class RideSettings:
     roughness_scale: float = 1.0
     contact: str = "hertz"          # "linear" for like-for-like comparison with the frequency model
     spectral_radius: float = 0.9    # generalised-alpha rho_inf
-    newton_relative_tolerance: float = 1e-4   # 2 Newton iterations per step; 1e-6 (3) changes
-                                              # the spring forces by < 1e-5 of their rms
+    newton_relative_tolerance: float = 2e-3   # one modified-Newton iteration per step under AAR5
+                                              # (it cuts the residual ~1e-3): the default ride's
+                                              # summary moves < 0.01 % against 1e-4 (2 iterations),
+                                              # a corrugation ride with contact loss < 0.1 % rms,
+                                              # 1 % damage; 1e-2 would move the latter 4 % (README)
     coupling: str = "fixed"         # "moving": the vehicle travels over discrete supports (ride_moving.py)
     spring_model: str = "chain"     # "helix": Craig-Bampton helical-wire springs (assembly/helix_set.py)
 

@@ -45,8 +45,8 @@ Formulations:
   the Jacobian while moving: the support is soft against the rail's inertia at the step's
   frequency (k_p / d against m / (beta dt^2): 2 %, its dashpots ~10 %), so modified Newton keeps
   the one Jacobian of the start for the whole run, at 4 iterations per step (booted 5; fixed
-  ride 2) for the default relative tolerance 1e-4 (1e-3: 3 iterations, forces changed by < 1e-4
-  of their rms).  Measured on the 2-core machine: 0.67-0.84 simulated s per wall s against the
+  ride 2) for a relative tolerance of 1e-4, 2.8 at the default 2e-3 (slab60, 3 s: forces
+  changed by < 1e-4 of their rms; fixed ride 1).  Measured on the 2-core machine: 0.67-0.84 simulated s per wall s against the
   fixed ride's 1.8-2.5 in the same conditions; half the time in the residuals, a third in the
   pre-step rewrite of B.
 - "ground": the mode shapes follow the wheels, Phi(X_i(t)), through a Python force with an
