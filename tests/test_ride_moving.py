@@ -99,9 +99,12 @@ def test_moving_frame_equals_ground_frame(vehicle, tracks, name, length, cutoff,
     (measured < 3e-4; over a profile with kinks, e.g. linearly interpolated samples, the
     formulations' different time discretisation of the kinks' high-frequency content shows, ~1 %).
     booted on a shorter ring at 2 kHz and for a shorter time: its reference has a dense
-    rail-sleeper block, slow to differentiate."""
+    rail-sleeper block, slow to differentiate.  Both at a Newton tolerance of 1e-4: the compared
+    window starts 0.05 s after the wheels start to move, where the default 2e-3 leaves each
+    formulation its own Newton error (differences of 1.5 % of the rms contact force on slab60, 8 %
+    of the inner spring's on booted, largest at the start; a ride's 2 s run-in discards that)."""
     t = tracks[name]
-    settings = dataclasses.replace(SHORT, duration=duration, run_in=0.05)
+    settings = dataclasses.replace(SHORT, duration=duration, run_in=0.05, newton_relative_tolerance=1e-4)
     moving = run_ride(vehicle, RingTrack.from_track(t, length, cutoff), _sines, settings)
     ground = run_ride(vehicle, RingTrack.from_track(t, length, cutoff, formulation="ground"), _sines, settings)
     for a, b in ((moving.contact_force, ground.contact_force),
