@@ -3,7 +3,7 @@ Newton setting gives the numbers of a tight one.
 
 The default relative Newton tolerance accepts a step after one modified-Newton iteration under
 AAR5 roughness (the first iteration already cuts the residual by ~1e-3).  A tolerance of 1e-6
-(4-6 iterations per step) is the converged reference; the limits are those the project sets for
+(several iterations per step) is the converged reference; the limits are those the project sets for
 numerical settings: rms and contact force within 1 %.
 """
 import dataclasses
