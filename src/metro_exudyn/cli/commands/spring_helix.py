@@ -7,8 +7,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from metro_exudyn.cli.commands.chain_fit_text import chain_fit_lines
 from metro_exudyn.model.record import run_record
 from metro_exudyn.output.files import staged_dir, write_json
+from metro_exudyn.output.spring_files import write_helix_characterisation
 from metro_exudyn.parts.spring import SPRING_NAMES
 from metro_exudyn.studies.chain_calibration import toml_snippet
 from metro_exudyn.studies.helix_calibration import calibrate_against_helix
@@ -71,11 +73,8 @@ def run_helix(ss, out, force):
         text += (f"\n  {n:6s} dip {h['first_k11_dip_Hz']:.1f} | {c['first_k11_dip_Hz']:.1f}, "
                  f"peak {h['first_k12_peak_Hz']:.1f} | {c['first_k12_peak_Hz']:.1f}")
     if out is not None:
-        from metro_exudyn.output.figures.helix_spring import helix_dynamic_stiffness_figure
-        with staged_dir(out, force) as d:
-            write_json(d / "summary.json", {**summary, "run_record": run_record(spring_set=ss)})
-            helix_dynamic_stiffness_figure(d / "helix_dynamic_stiffness.png", dyn, ss)
-        text += f"\nwrote {out}/summary.json, helix_dynamic_stiffness.png"
+        files = write_helix_characterisation(out, force, ss, summary)
+        text += f"\nwrote {out}/" + ", ".join(files)
     return summary, text
 
 
@@ -90,12 +89,7 @@ def run_helix_calibration(ss, out, force):
                "toml_snippet": snippet}
     lines = [f"Chain calibration against the helix model's axial modes ({Path(ss.source).name}):"]
     for n, (p, r, r0) in fits.items():
-        lines.append(f"  {n}: n_masses {p.n_masses}, end_mass_ratio {p.end_mass_ratio:.4g}, mass_ratio "
-                     f"{p.mass_ratio:.4g}, end_stiffness_ratio {p.end_stiffness_ratio:.4g}; rms "
-                     f"{100 * r.rms_rel_error:.2f} %, max {100 * r.max_abs_rel_error:.2f} % "
-                     f"(the file's chain against the helix: rms {100 * r0.rms_rel_error:.2f} %)")
-        lines += [f"    {m.boundary:12s}{m.index}: chain {m.model_Hz:7.2f} Hz vs helix {m.paper_Hz:7.2f} Hz "
-                  f"({100 * m.rel_error:+.2f} %)" for m in r.modes]
+        lines += chain_fit_lines(n, p, r, "helix", f" (the file's chain against the helix: rms {100 * r0.rms_rel_error:.2f} %)")
     lines.append(f"TOML (not written; paste to update):\n{snippet}")
     if out is not None:
         with staged_dir(out, force) as d:
