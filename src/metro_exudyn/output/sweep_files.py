@@ -62,15 +62,34 @@ def excitations(rows: list[dict], roughness: str) -> list:
     return out
 
 
-def speed_note(settings, x) -> str | None:
-    """Why the stress over speed is not monotonic (the user sees it next to the map)."""
+def rises_with_speed(grid, rows: list[dict]) -> bool | None:
+    """Whether the inner-spring rms rises at every speed step of every curve (rows alike in every
+    other axis, seeds apart); None unless speed is an axis with at least two values."""
+    axes = {a.name: a.values for a in grid.axes}
+    if len(axes.get("speed", ())) < 2:
+        return None
+    others = [column_name(n) for n in axes if n != "speed"]
+    curves: dict[tuple, list[tuple[float, float]]] = {}
+    for r in rows:
+        curves.setdefault(tuple(str(r.get(c)) for c in others), []).append(
+            (r["speed_km_per_h"], r["inner_rms_dynamic_MPa"]))
+    return all(bool((np.diff([rms for _, rms in sorted(c)]) > 0).all()) for c in curves.values())
+
+
+def speed_note(settings, x, rising: bool | None = None) -> str | None:
+    """What wheelbase filtering does to the stress over speed (the user sees it next to the map);
+    ``rising``: whether this grid's stress rises at every speed step (the note must not claim a dip
+    the table does not show)."""
     if not x.is_speed:
         return None
     from metro_exudyn.studies.sweep.case import base_vehicle
     wheelbase = 2.0 * base_vehicle(settings.vehicle).semi_wheelbase
-    return (f"Not monotonic in speed: the two wheels of a bogie ({wheelbase:g} m apart) see the same roughness "
-            f"wheelbase / v apart, so at a frequency f their inputs add or cancel as f x wheelbase / v passes whole "
-            "and half numbers (wheelbase filtering).")
+    why = (f"the two wheels of a bogie ({wheelbase:g} m apart) see the same roughness wheelbase / v apart, so at a "
+           "frequency f their inputs add or cancel as f x wheelbase / v passes whole and half numbers "
+           "(wheelbase filtering)")
+    if rising:
+        return f"Rises with speed at every step of this grid; its growth still varies from step to step: {why}."
+    return f"Not monotonic in speed: {why}."
 
 
 def write_figures(out: Path, result) -> dict:
@@ -95,7 +114,8 @@ def write_figures(out: Path, result) -> dict:
                  + "".join(f", {t}" for t in fixed if t) + (f", {label}" if label else "")
                  + (f", mean over {n_seeds} seeds" if n_seeds > 1 else ""))
         tmp = out / f".{name}.{os.getpid()}.tmp.png"   # whole or not at all
-        coincidence_map(tmp, rows, title, x, category, excitations(rows, s.roughness), note=speed_note(s, x))
+        coincidence_map(tmp, rows, title, x, category, excitations(rows, s.roughness),
+                        note=speed_note(s, x, rises_with_speed(result.grid, rows)))
         os.replace(tmp, out / name)
         files[name.removesuffix(".png")] = name
     return files
@@ -127,4 +147,5 @@ def sweep_summary(result, out_dir: Path | str | None, files: dict | None) -> dic
             "wall_time_s": result.wall_time_s, "executor": result.executor, "workers": result.workers,
             "grid": result.grid.spec(), "rows": result.rows,
             "wheelbase_m": 2.0 * base_vehicle(result.grid.settings.vehicle).semi_wheelbase,
+            "inner_rms_rises_with_speed": rises_with_speed(result.grid, result.rows),
             "out_dir": None if out_dir is None else str(out_dir), "files": files}

@@ -115,7 +115,9 @@ def _text(s: dict) -> str:
     lines.append("  rms: " + RMS_DEFINITION.split(";")[0] + "; damage by Dirlik's method (median S-N curve: "
                  "ratios between cases, not absolute lives)")
     if any(n == "speed" for n, _ in g["params"]):
-        lines.append(f"  note: the stress is not monotonic in speed: the two wheels of a bogie ({s['wheelbase_m']:g} m "
+        trend = ("the inner-spring stress rises with speed at every step of this grid, its growth varying from "
+                 "step to step" if s.get("inner_rms_rises_with_speed") else "the stress is not monotonic in speed")
+        lines.append(f"  note: {trend}: the two wheels of a bogie ({s['wheelbase_m']:g} m "
                      "apart) see the same roughness wheelbase / v apart, so their inputs add or cancel at a frequency f as "
                      "f x wheelbase / v passes whole and half numbers (wheelbase filtering)")
     if s.get("variants"):
