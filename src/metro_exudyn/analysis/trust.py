@@ -25,10 +25,21 @@ MIN_SPECTRAL_AVERAGES = 10.0   # equivalent Welch averages below which the spect
 STABLE_FATIGUE_S = 60.0        # analysed seconds of the default ride (1.5 km at 90 km/h)
 Z90 = stats.norm.ppf(0.9)      # 10-90 % of a normal variable: mean +- Z90 sigma
 
-FATIGUE_CAVEAT = ("absolute lives are order-of-magnitude: median S-N curve (P_s = 50 %) estimated from "
-                  "the FKM guideline with no spring test data, reconstructed spring and vehicle values, "
-                  "a single-slope Miner sum; ratios between cases (track, speed, spring, position) are what "
-                  "this tool is for")
+MINER_SUM = {"single_slope": "a single-slope Miner sum",
+             "haibach": "a modified Miner sum (Haibach: slope 2m - 1 below the knee)",
+             "cutoff": "a Miner sum without damage below the knee"}
+
+
+def fatigue_caveat(below_knee: str = "single_slope") -> str:
+    """The caveat every fatigue output ends with, naming the S-N curve's treatment below the knee
+    (``SNCurve.below_knee``) so that it does not call a Haibach sum single-slope."""
+    return ("absolute lives are order-of-magnitude: median S-N curve (P_s = 50 %) estimated from "
+            "the FKM guideline with no spring test data, reconstructed spring and vehicle values, "
+            f"{MINER_SUM[below_knee]}; ratios between cases (track, speed, spring, position) are what "
+            "this tool is for")
+
+
+FATIGUE_CAVEAT = fatigue_caveat()   # the default curve's
 
 
 def psd_bin_interval_dB(n_avg_equivalent: float, confidence: float = 0.95) -> tuple[float, float]:

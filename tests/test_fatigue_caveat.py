@@ -1,0 +1,11 @@
+"""The fatigue caveat names the Miner sum the S-N curve actually uses below the knee."""
+from metro_exudyn.analysis.trust import FATIGUE_CAVEAT, fatigue_caveat
+from metro_exudyn.parts.materials import BELOW_KNEE
+
+
+def test_caveat_names_the_below_knee_treatment():
+    assert FATIGUE_CAVEAT == fatigue_caveat("single_slope")
+    assert "single-slope Miner sum" in FATIGUE_CAVEAT
+    assert "Haibach" in fatigue_caveat("haibach") and "single-slope" not in fatigue_caveat("haibach")
+    assert "without damage below the knee" in fatigue_caveat("cutoff")
+    assert len({fatigue_caveat(b) for b in BELOW_KNEE}) == len(BELOW_KNEE)   # every treatment has its words
