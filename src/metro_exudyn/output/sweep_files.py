@@ -88,7 +88,7 @@ def speed_note(settings, x, rising: bool | None = None) -> str | None:
            "frequency f their inputs add or cancel as f x wheelbase / v passes whole and half numbers "
            "(wheelbase filtering)")
     if rising:
-        return f"Rises with speed at every step of this grid; its growth still varies from step to step: {why}."
+        return f"The inner-spring stress rises at every speed step of this grid, unevenly: {why}."
     return f"Not monotonic in speed: {why}."
 
 
