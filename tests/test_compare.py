@@ -163,3 +163,13 @@ def test_compare_cli_model_form_writes_files(tmp_path):
     assert np.allclose(sum(np.array(v) for v in dec.values()), total, atol=1e-9)
     for name in ("summary.json", "bands_slab60.csv", "bands_slab60.png", "psd_overlay_slab60.png"):
         assert (out / name).is_file()
+
+
+def test_like_for_like_frequency_damping_follows_the_ride():
+    """Under the viscous ride the frequency model uses the same dashpots; under the Maxwell ride
+    the paper's hysteretic damping (issue 18: no viscous switch); --frequency-damping overrides."""
+    assert CompareSettings().spec.damping == "viscous"
+    assert CompareSettings(damping="maxwell").spec.damping == "hysteretic"
+    assert CompareSettings(damping="maxwell", frequency_damping="maxwell").spec.damping == "maxwell"
+    assert CompareSettings(damping="viscous", frequency_damping="hysteretic").spec.damping == "hysteretic"
+    assert CompareSettings(mode="model-form").spec.damping == "hysteretic"

@@ -5,8 +5,9 @@ contact-force PSDs are compared in the IEC 61260-1 one-third-octave bands 5-200 
 
 Modes
 - ``like-for-like``: the ride with linearised contact (contact = "linear") against the frequency
-  model on the ride's own Craig-Bampton track (track_model = "modal") with the paper's hysteretic
-  damping (``frequency_damping``; "maxwell" or "viscous": exactly what the ride integrates); the
+  model on the ride's own Craig-Bampton track (track_model = "modal") with the ride's viscous
+  dashpots, or under the Maxwell ride (damping = "maxwell") the paper's hysteretic damping
+  (``frequency_damping`` chooses any of hysteretic, maxwell, viscous); the
   roughness PSD includes the ride's linear interpolation of its realisation (power
   sinc^4(dx / lambda), frequency.roughness_psd).  What is left is the causal damping element
   against the hysteretic one (none with frequency_damping = the ride's), the time-domain
@@ -78,7 +79,7 @@ class ModeSpec:
     interpolation: bool     # include the ride's linear interpolation of the profile in S_z
 
 
-MODE_SPECS = {"like-for-like": ModeSpec("hysteretic", "modal", "linear", True),
+MODE_SPECS = {"like-for-like": ModeSpec("viscous", "modal", "linear", True),
               "model-form": ModeSpec("hysteretic", "analytical", "hertz", False)}
 
 
@@ -123,7 +124,9 @@ class CompareSettings:
     profile_interpolation: str = "cubic"    # how the ride reads its realisation (the ride's own: cubic;
                                             # linear leaves images near v/dx that the contact picks up)
     damping: str = "viscous"                # the ride's (RideSettings.damping default)
-    frequency_damping: str | None = None    # like-for-like frequency model; None: hysteretic (the paper's)
+    frequency_damping: str | None = None    # like-for-like frequency model; None: viscous under the
+                                            # viscous ride (exactly what it integrates), the paper's
+                                            # hysteretic under the Maxwell ride
 
     def validate(self) -> None:
         if self.mode not in MODES:
@@ -152,7 +155,11 @@ class CompareSettings:
     def spec(self) -> ModeSpec:
         from dataclasses import replace
         spec = MODE_SPECS[self.mode]
-        return replace(spec, damping=self.frequency_damping) if self.frequency_damping else spec
+        if self.frequency_damping:
+            return replace(spec, damping=self.frequency_damping)
+        if self.mode == "like-for-like" and self.damping == "maxwell":
+            return replace(spec, damping="hysteretic")   # the causal element against the paper's form
+        return spec
 
     def ride_settings(self, seed: int):
         from metro_exudyn.solvers.ride import RideSettings

@@ -31,16 +31,16 @@ def add_arguments(parser):
                         help=f"roughness realisations 1..N averaged (default {DEFAULTS.seeds})")
     mode = parser.add_mutually_exclusive_group()
     mode.add_argument("--like-for-like", dest="mode", action="store_const", const="like-for-like",
-                      help="linear contact in the ride; the ride's modal track and the paper's hysteretic "
-                           "damping in the frequency model (default)")
+                      help="linear contact in the ride; the ride's modal track in the frequency model, with "
+                           "the ride's dashpots or, under --damping maxwell, the paper's hysteretic damping (default)")
     mode.add_argument("--model-form", dest="mode", action="store_const", const="model-form",
                       help="default ride (Hertz) against the paper's frequency model (hysteretic, infinite track)")
     parser.set_defaults(mode="like-for-like")
     parser.add_argument("--damping", default=DEFAULTS.damping, choices=("maxwell", "viscous"),
                         help="the ride's loss-factor elements: viscous dashpots (default) or Maxwell series")
     parser.add_argument("--frequency-damping", default=None, choices=("hysteretic", "maxwell", "viscous"),
-                        help="like-for-like: the frequency model's damping (default hysteretic, the paper's; "
-                             "maxwell or viscous: exactly what the ride integrates)")
+                        help="like-for-like: the frequency model's damping (default: viscous under the viscous "
+                             "ride, exactly what it integrates; hysteretic, the paper's, under --damping maxwell)")
     parser.add_argument("--segment", type=float, default=DEFAULTS.segment_s,
                         help=f"Welch segment [s] (default {DEFAULTS.segment_s:g}: {1 / DEFAULTS.segment_s:g} Hz bins)")
     parser.add_argument("--dt", type=float, default=None, help="ride time step [s] (default: the ride's)")
