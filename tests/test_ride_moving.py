@@ -171,7 +171,7 @@ def test_bad_input(vehicle, tracks):
 def test_cli_maps_moving_to_the_moving_coupling():
     from metro_exudyn.cli.commands.ride import settings_from_args
     args = Namespace(speed=90.0, duration=3.0, run_in=1.0, dt=2e-4, output_rate=2500.0, seed=1, contact="hertz",
-                     moving=True)
+                     moving=True, damping="viscous")
     assert settings_from_args(args).coupling == "moving"
     assert settings_from_args(Namespace(**{**vars(args), "moving": False})).coupling == "fixed"
 

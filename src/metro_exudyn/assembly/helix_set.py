@@ -73,6 +73,8 @@ class HelixSetItems:
     segment_damping: dict = field(default_factory=dict)
     top_dead_coil_mass: float = 0.0
     node_mass: dict = field(default_factory=dict)
+    pad_equilibrium_stiffness: float = 0.0   # as SpringSetItems; the helix ride's pad is always a dashpot
+    pad_branches: list = field(default_factory=list)
 
     def coordinate_indices(self, mbs, name: str) -> np.ndarray:
         """ODE2 indices of one helix's reduced coordinates [z_bottom, z_top, eta...] (after Assemble)."""

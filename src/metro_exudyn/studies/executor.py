@@ -35,9 +35,13 @@ class _InWorker:
 
 
 def _serial(fn, items) -> Iterator[Outcome]:
+    # one BLAS thread here too, for this loop only: a job's numbers must not depend on where it ran
+    # (threaded LAPACK eigen-solvers and products round differently with the thread count)
     for it in items:
         try:
-            yield it, fn(it), None
+            with threadpool_limits(limits=1):
+                out = fn(it)
+            yield it, out, None
         except (ModelError, RuntimeError, ValueError, ArithmeticError) as e:
             yield it, None, e
 
