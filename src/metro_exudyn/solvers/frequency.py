@@ -32,6 +32,7 @@ eigenvalues (:meth:`FrequencyModel.coupled_modes`): decay times that set the rid
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -171,7 +172,7 @@ class _VehicleOperator:
         if last is not None and np.array_equal(last[0], f):       # a study over tracks asks again
             return last[1], last[2]
         n_w = self.O_wheel.shape[0]
-        H = np.zeros((len(f), self._outputs().shape[0], self.B.shape[1]), dtype=complex)
+        H = np.zeros((len(f), self._outputs.shape[0], self.B.shape[1]), dtype=complex)
         live = np.flatnonzero(f > F_ZERO_HZ)
         if len(live):
             w = 2.0 * np.pi * f[live]
@@ -179,9 +180,8 @@ class _VehicleOperator:
             if spectral is not None:
                 H[live] = spectral.outputs(w)
             else:
-                O = self._outputs()
                 for start in range(0, len(live), _BATCH):
-                    H[live[start:start + _BATCH]] = direct_outputs(self.M, self.D, self.K, self.B, O,
+                    H[live[start:start + _BATCH]] = direct_outputs(self.M, self.D, self.K, self.B, self._outputs,
                                                                    w[start:start + _BATCH])
         n_seg = self.O_seg.shape[0]
         if H.shape[1] > n_w + n_seg:   # Maxwell pad: compression += i w (velocity rows) q
@@ -196,9 +196,10 @@ class _VehicleOperator:
         """The eigen-decomposition (:mod:`spectral_solve`), built and checked once; None: solve directly."""
         if not hasattr(self, "_spectral_cache"):
             check = np.quantile(w, [0.0, 0.5, 1.0])
-            self._spectral_cache = spectral_outputs(self.M, self.D, self.K, self.B, self._outputs(), check)
+            self._spectral_cache = spectral_outputs(self.M, self.D, self.K, self.B, self._outputs, check)
         return self._spectral_cache
 
+    @cached_property
     def _outputs(self) -> np.ndarray:
         """Output rows: wheels, segment compressions and (Maxwell pad) their velocity rows."""
         parts = [self.O_wheel, self.O_seg]

@@ -222,13 +222,12 @@ def damped_modes(lin: LinearSystem, f_max: float | None = None):
     natural frequency.  An overdamped mode has two real roots l1, l2 < 0 with one shape: natural
     frequency sqrt(l1 l2) / 2 pi, damping ratio -(l1 + l2) / (2 sqrt(l1 l2)) >= 1, damped frequency 0.
     Real roots without a partner (a dashpot against its end bush, a first-order lag) are left out."""
-    from scipy.linalg import eig
+    from scipy.linalg import cho_factor, cho_solve, eig
     n = lin.M.shape[0]
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
     try:        # M positive definite: the standard eigenproblem of M^-1 [K D] (half the cost)
-        np.linalg.cholesky(lin.M)
-        A[n:, :n], A[n:, n:] = np.linalg.solve(lin.M, -lin.K), np.linalg.solve(lin.M, -lin.D)
+        A[n:] = cho_solve(cho_factor(lin.M), -np.hstack([lin.K, lin.D]))
         lam, V = np.linalg.eig(A)
     except np.linalg.LinAlgError:
         B = np.eye(2 * n)
