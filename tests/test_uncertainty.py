@@ -13,7 +13,8 @@ from metro_exudyn.cli.main import main
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.ranges import ParameterRange, RangeSet, load_ranges
 from metro_exudyn.parts.spring import static_stiffness, surge_frequency_fixed_fixed
-from metro_exudyn.parts.vehicle_plausibility import BOGIE_ZETA_RANGE
+from metro_exudyn.parts.vehicle_plausibility import BOGIE_ZETA_RANGE, CAR_BODY_ZETA_RANGE, FULL_CAR_MASS_RANGE_T
+from metro_exudyn.solvers.vehicle_response import RigidSupportModes, vehicle_modes
 from metro_exudyn.studies.sweep.grid import MODEL_KEYS
 from metro_exudyn.studies.uncertainty import answers, design
 from metro_exudyn.studies.uncertainty.space import (
@@ -26,11 +27,16 @@ from metro_exudyn.studies.uncertainty.space import (
     study_ranges,
 )
 from metro_exudyn.studies.uncertainty.targets import (
+    PRIMARY,
     PRIMARY_DAMPING_LEVEL,
+    SECONDARY,
+    SPRING_OFFSET_LEVEL,
     TARGET_UNITS,
-    bogie_bounce_damping_ratio,
-    primary_damping_for,
+    at_level,
+    damping_window,
     primary_damping_window,
+    resolve_dampers,
+    spring_offset_window,
     target_values,
 )
 
@@ -48,9 +54,15 @@ def test_shipped_ranges_load_and_hold_the_model_values():
     assert all(r.path in units and r.unit == units[r.path] and r.low < r.high for r in rs.ranges)
     # the calibration's ranges (scripts/calibrate_vehicle.py RANGES) are used where not narrowed
     assert rs.get("vehicle.wheelset_mass").low == 700.0 and rs.get("vehicle.wheelset_mass").high == 950.0
-    # the primary damper is sampled as its level in its plausible window
-    assert (rs.get(PRIMARY_DAMPING_LEVEL).low, rs.get(PRIMARY_DAMPING_LEVEL).high) == (0.0, 1.0)
-    assert "vehicle.primary_damping" not in rs.paths
+    # the dampers and the spring offset are sampled as their levels in their plausible windows
+    for level in TARGET_UNITS:
+        assert (rs.get(level).low, rs.get(level).high) == (0.0, 1.0)
+    assert not {"vehicle.primary_damping", "vehicle.secondary_damping", "vehicle.spring_offset"} & set(rs.paths)
+
+
+def _ratios(v, prefix):
+    z = [m["damping_ratio"] for m in vehicle_modes(v, f_max=20.0) if m["name"].startswith(prefix)]
+    return min(z), max(z)
 
 
 def test_primary_damper_window_keeps_the_bogie_damping_plausible():
@@ -58,13 +70,60 @@ def test_primary_damper_window_keeps_the_bogie_damping_plausible():
     c_lo, c_hi = primary_damping_window(v0)
     assert 3e3 <= c_lo < v0.primary_damping < c_hi <= 15e3          # the calibrated damper inside
     assert 0.0 < target_values(v0)[PRIMARY_DAMPING_LEVEL] < 1.0
-    # the window's upper edge gives the upper damping-ratio limit, just inside it
-    z_hi = bogie_bounce_damping_ratio(replace(v0, primary_damping=c_hi))
+    # the window's upper edge gives the upper damping-ratio limit (bounce or pitch), just inside it
+    z_hi = _ratios(replace(v0, primary_damping=c_hi), "bogie")[1]
     assert BOGIE_ZETA_RANGE[1] - 0.005 < z_hi <= BOGIE_ZETA_RANGE[1]
-    assert primary_damping_for(v0, 0.0) == c_lo and primary_damping_for(v0, 1.0) == c_hi
+    solver = RigidSupportModes(v0)
+    assert at_level(damping_window(solver, PRIMARY), 0.0) == c_lo
+    assert at_level(damping_window(solver, PRIMARY), 1.0) == c_hi
     # a damper far out from the pivot over-damps the bogie even at the least coefficient: rejected, with why
-    with pytest.raises(ModelError, match="with the least primary damper 3 kN s/m"):
+    with pytest.raises(ModelError, match="with the least primary damping 3 kN s/m"):
         primary_damping_window(replace(v0, damper_offset=0.60))
+
+
+def test_secondary_damper_window_keeps_the_car_body_damping_and_leaves_the_primary_room():
+    v0 = nominal_vehicle()
+    c_lo, c_hi = damping_window(RigidSupportModes(v0), SECONDARY)
+    assert 8e3 <= c_lo < v0.secondary_damping < c_hi <= 30e3
+    lo_ratio = _ratios(replace(v0, secondary_damping=c_lo), "car-body bounce")[0]
+    assert CAR_BODY_ZETA_RANGE[0] <= lo_ratio < CAR_BODY_ZETA_RANGE[0] + 0.005
+    top = replace(v0, secondary_damping=c_hi, primary_damping=3e3)
+    # the upper edge: the car-body limit, or the bogie limit with the least primary damper
+    assert (CAR_BODY_ZETA_RANGE[1] - 0.005 < _ratios(top, "car-body bounce")[1] <= CAR_BODY_ZETA_RANGE[1]
+            or BOGIE_ZETA_RANGE[1] - 0.005 < _ratios(top, "bogie")[1] <= BOGIE_ZETA_RANGE[1])
+    # both levels resolved on one system, secondary first: the resolved pair passes every limit
+    solved = resolve_dampers(v0, {SECONDARY.level: 1.0, PRIMARY.level: 1.0})
+    assert solved["secondary_damping"] == pytest.approx(c_hi)
+    assert plausibility_violations(replace(v0, **solved)) == []
+
+
+def test_modes_with_dampers_set_in_place_equal_a_fresh_build():
+    v0 = nominal_vehicle()
+    solver = RigidSupportModes(v0)
+    for c1, c2 in ((3e3, 12e3), (9e3, 25e3)):
+        a = solver.modes(20.0, primary_damping=c1, secondary_damping=c2)
+        b = vehicle_modes(replace(v0, primary_damping=c1, secondary_damping=c2), 20.0)
+        assert [m["name"] for m in a] == [m["name"] for m in b]
+        assert np.allclose([m["damping_ratio"] for m in a], [m["damping_ratio"] for m in b], rtol=1e-10, atol=0)
+    with pytest.raises(ValueError, match="unknown damper"):
+        solver.modes(20.0, bush_damping=1.0)
+
+
+def test_spring_offset_window_keeps_the_full_car_in_range():
+    """The full car is affine in the lever: the window's ends give 35 and 45 t (inside by the margin)."""
+    lo_t, hi_t = FULL_CAR_MASS_RANGE_T
+    values = {"vehicle.bush_offset": 0.27, "vehicle.wheelset_mass": 900.0, "vehicle.arm_mass": 70.0,
+              "vehicle.frame_mass": 1300.0}
+    s_lo, s_hi = spring_offset_window(nominal_vehicle(), values)
+    masses = []
+    for u in (0.0, 1.0):
+        sample = derive({**values, SPRING_OFFSET_LEVEL: u})
+        v = sample_models(sample, "slab60")[0]
+        assert v.spring_offset == pytest.approx(s_lo if u == 0.0 else s_hi)
+        masses.append(full_car_mass(v) / 1e3)
+    assert lo_t < masses[0] < lo_t + 0.1 and hi_t - 0.1 < masses[1] < hi_t
+    with pytest.raises(ModelError, match="keeps the full car"):
+        spring_offset_window(nominal_vehicle(), {**values, "vehicle.wheelset_mass": 6000.0})
 
 
 def test_damped_mode_limits_reject_an_overdamped_bogie():

@@ -261,18 +261,42 @@ def vehicle_modes(v: Vehicle, f_max: float = 200.0) -> list[dict]:
     Viscous damping as in the time integration (loss factors as c = eta k / w_ref, hydraulic
     dampers as they are).  Each mode: natural frequency |lambda| / 2 pi, damped frequency, damping
     ratio and its name (the body group holding most of its kinetic energy)."""
-    SC, mbs, items = _assembled(v, wheels_fixed=True)
-    lin = linearize(mbs)
-    f_n, f_d, zeta, shapes = damped_modes(lin, f_max)
-    Md = _full_mass_diag(mbs)
-    modes = []
-    for k in range(len(f_n)):
-        if f_n[k] > 1e-3:
-            groups = _energy_groups(mbs, items, np.abs(shapes[:, k]), Md)
-            modes.append({"name": _classify(groups), "frequency_Hz": float(f_n[k]),
-                          "damped_frequency_Hz": float(f_d[k]), "damping_ratio": float(zeta[k]),
-                          "arm_rotation_energy_share": groups["radial-arm rotation"]})
-    return modes
+    return RigidSupportModes(v).modes(f_max)
+
+
+class RigidSupportModes:
+    """:func:`vehicle_modes` of one vehicle at other hydraulic-damper coefficients, from one Exudyn
+    system: the dampers' coefficients are set in place before each linearisation (a design study
+    solves the modes at several coefficients; a build costs about as much as the eigenproblem)."""
+
+    #: Vehicle field -> the loss group holding its dashpots (assembly/vehicle.py)
+    DAMPERS = {"primary_damping": "primary_damper", "secondary_damping": "secondary_damper"}
+
+    def __init__(self, v: Vehicle):
+        self.vehicle = v
+        self._SC, self._mbs, self._items = _assembled(v, wheels_fixed=True)
+        self._mass_diag = _full_mass_diag(self._mbs)
+
+    def modes(self, f_max: float = 200.0, **dampers: float) -> list[dict]:
+        """Modes below f_max with the given damper coefficients [N s/m] (keys of :attr:`DAMPERS`;
+        the others as the vehicle has them)."""
+        mbs, items = self._mbs, self._items
+        unknown = set(dampers) - set(self.DAMPERS)
+        if unknown:
+            raise ValueError(f"RigidSupportModes: unknown damper {sorted(unknown)} (allowed {sorted(self.DAMPERS)})")
+        for name, group in self.DAMPERS.items():
+            c = float(dampers.get(name, getattr(self.vehicle, name)))
+            for obj in items.groups[group].objects:
+                mbs.SetObjectParameter(obj, "damping", [0.0, c, 0.0])
+        f_n, f_d, zeta, shapes = damped_modes(linearize(mbs), f_max)
+        modes = []
+        for k in range(len(f_n)):
+            if f_n[k] > 1e-3:
+                groups = _energy_groups(mbs, items, np.abs(shapes[:, k]), self._mass_diag)
+                modes.append({"name": _classify(groups), "frequency_Hz": float(f_n[k]),
+                              "damped_frequency_Hz": float(f_d[k]), "damping_ratio": float(zeta[k]),
+                              "arm_rotation_energy_share": groups["radial-arm rotation"]})
+        return modes
 
 
 # --- frequency responses ----------------------------------------------------------------------

@@ -11,9 +11,10 @@ paper statement once the sampled ones are set are derived, not sampled:
 - per spring, from a sampled coil diameter D: wire diameter d and active coils n such that Eq. 1
   (k = G d^4 / (8 n D^3)) and Eq. 2 (f = d / (2 pi n D^2) sqrt(G / 2 rho)) keep the reconstruction's
   values, which meet the paper's FE stiffness (§2.4) and first fixed-fixed mode (Table 2);
-- the primary damper coefficient from the sampled primary damping level, its place in the window
-  that the literature range and the bogie damping-ratio limits leave (:mod:`targets`), solved when
-  the sample is evaluated (:func:`resolve_targets`).
+- the spring offset from its sampled level in the window the full-car mass limits leave, here; the
+  secondary and primary damper coefficients from their sampled levels in the windows the car-body
+  and bogie damping-ratio limits leave (:mod:`targets`), solved when the sample is evaluated
+  (:func:`resolve_targets`).
 
 :func:`plausibility_violations` is the one place where a sample is accepted or rejected.
 """
@@ -26,7 +27,14 @@ from functools import lru_cache
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.vehicle import GRAVITY
 from metro_exudyn.parts.vehicle_plausibility import full_car_violation, mode_violations
-from metro_exudyn.studies.uncertainty.targets import PRIMARY_DAMPING_LEVEL, TARGET_UNITS, primary_damping_for
+from metro_exudyn.studies.uncertainty.targets import (
+    DAMPING_TARGETS,
+    SPRING_OFFSET_LEVEL,
+    TARGET_UNITS,
+    at_level,
+    resolve_dampers,
+    spring_offset_window,
+)
 
 TRACKS = ("slab60", "slab20", "booted")
 
@@ -85,8 +93,10 @@ def spring_geometry(spring, coil_diameter: float) -> tuple[float, float]:
 def derive(values: dict, vehicle_name: str = "metro_b") -> Sample:
     """The sample for sampled ``values`` {path: value}: adds the derived values (module docstring)."""
     v0 = nominal_vehicle(vehicle_name)
-    get = lambda key: values.get(f"vehicle.{key}", getattr(v0, key))
     derived = {}
+    if SPRING_OFFSET_LEVEL in values:
+        derived["vehicle.spring_offset"] = at_level(spring_offset_window(v0, values), values[SPRING_OFFSET_LEVEL])
+    get = lambda key: derived.get(f"vehicle.{key}", values.get(f"vehicle.{key}", getattr(v0, key)))
     d_lever = _lever(get("bush_offset"), get("spring_offset")) - _lever(v0.bush_offset, v0.spring_offset)
     d_frame = get("frame_mass") - v0.frame_mass
     if d_lever or d_frame:
@@ -116,14 +126,15 @@ def sample_models(sample: Sample, track: str, vehicle_name: str = "metro_b"):
 
 
 def resolve_targets(sample: Sample, vehicle_name: str = "metro_b") -> Sample:
-    """The sample with the model values its design targets need (:mod:`targets`) added to
-    ``derived``; ModelError when a target cannot be met within the literature ranges."""
+    """The sample with the damper coefficients its damping levels need (:mod:`targets`) added to
+    ``derived``; ModelError when a window is empty within the literature ranges."""
     values = dict(sample.values)
-    if PRIMARY_DAMPING_LEVEL not in values or "vehicle.primary_damping" in dict(sample.derived):
+    levels = {t.level: values[t.level] for t in DAMPING_TARGETS if t.level in values}
+    if not levels or any(f"vehicle.{t.field}" in dict(sample.derived) for t in DAMPING_TARGETS):
         return sample
     vehicle = sample_models(sample, "slab60", vehicle_name)[0]
-    c = primary_damping_for(vehicle, values[PRIMARY_DAMPING_LEVEL])
-    return Sample(sample.values, sample.derived + (("vehicle.primary_damping", c),))
+    solved = resolve_dampers(vehicle, levels)
+    return Sample(sample.values, sample.derived + tuple((f"vehicle.{k}", c) for k, c in solved.items()))
 
 
 def study_ranges(name: str = "ranges", vehicle_name: str = "metro_b"):

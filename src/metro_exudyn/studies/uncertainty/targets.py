@@ -1,71 +1,178 @@
 """Values sampled through where they sit in their plausible window, not through the model value.
 
-The primary damper acts on the bogie with the square of its offset from the arm pivot, and the
-secondary damper and the bush damp the bogie too: sampled independently over their literature
-ranges (3-15 kN s/m, 0.10-0.40 m, ...), more than half of the samples give bogie bounce damping
-ratios outside what a vehicle engineer accepts (0.15-0.5), and a Sobol design, which drops a whole
-block for one rejected row, would keep almost no block.  So the study samples the primary damping
-*level* u in [0, 1] and sets, per sample, the coefficient c = c_lo + u (c_hi - c_lo) inside the
-window [c_lo, c_hi] where the literature range 3-15 kN s/m and the bogie bounce damping ratio
-0.15-0.5 overlap for that sample's vehicle.  The damping ratio is close to linear in c over the
-window (measured: 0.407 / 0.464 / 0.580 at 3 / 4 / 6 kN s/m on the default vehicle), so the window
-edges come from two mode solves and one secant step; the sample's own modes are then checked against every limit as
-any other sample's (:func:`~metro_exudyn.studies.uncertainty.space.plausibility_violations`).
-An empty window rejects the sample, with its reason.
+Three reconstructed values each control one plausibility constraint almost alone; sampled
+independently over their literature ranges they would leave a large share of the samples outside
+it, and a Sobol design, which drops a whole block for one rejected row, would keep few blocks.  So
+the study samples their *level* u in [0, 1] and sets, per sample, the model value
+x = x_lo + u (x_hi - x_lo) inside the window [x_lo, x_hi] where the literature range (the vehicle
+calibration's) and the constraint overlap for that sample's other values:
+
+- **spring offset** (axle to spring-set centre) against the full-car mass 35-45 t: the car body is
+  derived from the paper's 22 kN spring-set load through the arm lever (b + s) / b
+  (:func:`~metro_exudyn.studies.uncertainty.space.derive`), so the full car is affine in s and the
+  window is closed form;
+- **secondary damper** against the car-body bounce damping ratio 0.1-0.3, and so that the least
+  primary damper still leaves the bogie damping ratios below 0.5 (the secondary damper damps the
+  bogie too);
+- **primary damper** against the bogie bounce *and pitch* damping ratios 0.15-0.5 (it acts with
+  the square of its offset from the arm pivot).
+
+The damping ratios are close to linear in the coefficient over the windows (measured on the
+default vehicle: bogie bounce 0.407 / 0.464 / 0.580 at 3 / 4 / 6 kN s/m), so each window edge comes
+from two mode solves and one secant step (one Exudyn system per sample, the coefficients set in
+place: :class:`~metro_exudyn.solvers.vehicle_response.RigidSupportModes`).  The secondary window is
+solved first (at the vehicle's primary damper), the primary one at the resolved secondary damper.
+Every sample's own modes are then checked against every limit as any other sample's
+(:func:`~metro_exudyn.studies.uncertainty.space.plausibility_violations`).  An empty window
+rejects the sample, with its reason.
 """
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from metro_exudyn.model.config import ModelError
-from metro_exudyn.parts.vehicle_plausibility import BOGIE_ZETA_RANGE
+from metro_exudyn.parts.vehicle import GRAVITY
+from metro_exudyn.parts.vehicle_plausibility import BOGIE_ZETA_RANGE, CAR_BODY_ZETA_RANGE, FULL_CAR_MASS_RANGE_T
 
 PRIMARY_DAMPING_LEVEL = "vehicle.primary_damping_level"
+SECONDARY_DAMPING_LEVEL = "vehicle.secondary_damping_level"
+SPRING_OFFSET_LEVEL = "vehicle.spring_offset_level"
 #: pseudo path -> SI unit (beside the sweep's model keys in the range file)
-TARGET_UNITS = {PRIMARY_DAMPING_LEVEL: "1"}
-EDGE_MARGIN = 0.002            # the window ends this far inside the damping-ratio limit
+TARGET_UNITS = {SPRING_OFFSET_LEVEL: "1", SECONDARY_DAMPING_LEVEL: "1", PRIMARY_DAMPING_LEVEL: "1"}
+EDGE_MARGIN = 0.002            # a damping window ends this far inside the damping-ratio limit
+MASS_MARGIN_T = 0.05           # the spring-offset window ends this far inside the full-car limit
+MODE_F_MAX_HZ = 20.0
 
 
-def bogie_bounce_damping_ratio(vehicle) -> float:
-    """Largest damping ratio of the bogie bounce modes on rigid supports (the two bogies differ by
-    about 0.01; the upper limit is the one the primary damper meets) (NaN when none is found)."""
-    from metro_exudyn.solvers.vehicle_response import vehicle_modes
-    z = [m["damping_ratio"] for m in vehicle_modes(vehicle, f_max=20.0) if m["name"] == "bogie bounce"]
-    return float(np.max(z)) if z else float("nan")
+@dataclass(frozen=True)
+class DampingTarget:
+    """A damper coefficient sampled as its level in the window its damping-ratio limits leave."""
+
+    level: str                 # pseudo path of the sampled level
+    field: str                 # the Vehicle field it sets [N s/m]
+    bounds: tuple              # ((mode-name prefix, least ratio, largest ratio), ...)
+    hold_least: tuple = ()     # other dampers held at their least literature value meanwhile
+
+    @property
+    def literature(self) -> tuple[float, float]:
+        from metro_exudyn.studies.vehicle_calibration import RANGES
+        return RANGES[self.field]
+
+
+#: the secondary damper also damps the bogie: its window leaves the least primary damper room
+SECONDARY = DampingTarget(SECONDARY_DAMPING_LEVEL, "secondary_damping",
+                          (("car-body bounce", *CAR_BODY_ZETA_RANGE), ("bogie", 0.0, BOGIE_ZETA_RANGE[1])),
+                          hold_least=("primary_damping",))
+PRIMARY = DampingTarget(PRIMARY_DAMPING_LEVEL, "primary_damping", (("bogie", *BOGIE_ZETA_RANGE),))
+DAMPING_TARGETS = (SECONDARY, PRIMARY)         # in the order they are resolved
+
+
+def _ratios(solver, target: DampingTarget, c: float, fixed: dict) -> list[tuple[float, float]]:
+    """Per bound, (least, largest) damping ratio of its modes at coefficient c (NaN when none)."""
+    modes = solver.modes(MODE_F_MAX_HZ, **fixed, **{target.field: c})
+    out = []
+    for prefix, _, _ in target.bounds:
+        z = [m["damping_ratio"] for m in modes if m["name"].startswith(prefix)]
+        out.append((float(min(z)), float(max(z))) if z else (float("nan"), float("nan")))
+    return out
+
+
+def damping_window(solver, target: DampingTarget, fixed: dict | None = None) -> tuple[float, float]:
+    """[c_lo, c_hi] [N s/m]: the literature range cut, bound by bound, to where the least of the
+    bound's damping ratios stays above its lower limit and the largest below its upper limit.
+
+    ``solver``: :class:`~metro_exudyn.solvers.vehicle_response.RigidSupportModes` of the sample's
+    vehicle; ``fixed``: other damper coefficients to hold.  ModelError when the window is empty."""
+    from metro_exudyn.studies.vehicle_calibration import RANGES
+    fixed = {**dict(fixed or {}), **{f: RANGES[f][0] for f in target.hold_least}}
+    lo, hi = target.literature
+    name = target.field.replace("_", " ")
+    r0, r1 = _ratios(solver, target, lo, fixed), _ratios(solver, target, 2.0 * lo, fixed)
+    c_lo, c_hi = lo, hi
+    for k, (prefix, z_min, z_max) in enumerate(target.bounds):
+        (a0, b0), (a1, b1) = r0[k], r1[k]
+        if not (np.all(np.isfinite([a0, b0, a1, b1])) and a1 > a0 and b1 > b0):
+            raise ModelError(f"{name}: no {prefix} mode, or one it does not damp, at "
+                             f"{lo / 1e3:g}-{2 * lo / 1e3:g} kN s/m")
+        if b0 > z_max:
+            raise ModelError(f"{prefix} damping ratio {b0:.3f} with the least {name} {lo / 1e3:g} kN s/m "
+                             f"(allowed {z_min:g}-{z_max:g})")
+
+        def edge(goal: float, z0: float, z1: float, pick: int) -> float:
+            c = lo + (goal - z0) * lo / (z1 - z0)         # the line through lo and 2 lo
+            if not lo < c < hi:
+                return float(np.clip(c, lo, hi))
+            z2 = _ratios(solver, target, c, fixed)[k][pick]   # one secant step from the line's estimate
+            if c != 2.0 * lo and z2 != z1:
+                c = c + (goal - z2) * (c - 2.0 * lo) / (z2 - z1)
+            return float(np.clip(c, lo, hi))
+
+        if z_min > 0:
+            c_lo = max(c_lo, edge(z_min + EDGE_MARGIN, a0, a1, 0))
+        c_hi = min(c_hi, edge(z_max - EDGE_MARGIN, b0, b1, 1))
+    if not c_lo < c_hi:
+        raise ModelError(f"{name}: no coefficient in {lo / 1e3:g}-{hi / 1e3:g} kN s/m keeps the damping ratios "
+                         f"within {'; '.join(f'{p} {a:g}-{b:g}' for p, a, b in target.bounds)}")
+    return c_lo, c_hi
+
+
+def at_level(window: tuple[float, float], level: float) -> float:
+    lo, hi = window
+    return lo + float(level) * (hi - lo)
+
+
+def level_of(window: tuple[float, float], value: float) -> float:
+    lo, hi = window
+    return (value - lo) / (hi - lo)
+
+
+def resolve_dampers(vehicle, levels: dict) -> dict:
+    """{field: coefficient} of the damping levels given in ``levels`` {pseudo path: level}, each at
+    its level of its window (secondary first, then primary at the resolved secondary)."""
+    from metro_exudyn.solvers.vehicle_response import RigidSupportModes
+    solver, out = RigidSupportModes(vehicle), {}
+    for target in DAMPING_TARGETS:
+        if target.level in levels:
+            out[target.field] = at_level(damping_window(solver, target, out), levels[target.level])
+    return out
+
+
+def spring_offset_window(nominal, values: dict) -> tuple[float, float]:
+    """[s_lo, s_hi] [m]: the literature spring-offset range cut to where the full car (with the car
+    body the 22 kN spring-set load gives through the lever, :func:`space.derive`) stays 35-45 t.
+
+    Full car = 2 (m_car + 2 m_frame + 4 (m_wheelset + m_arm)) with m_car = m_car0 + 4 (F / g
+    (lever - lever0) - (m_frame - m_frame0) / 2): the frame mass cancels and the full car is
+    affine in the lever (b + s) / b.  ``values``: the sample's other values {path: value}."""
+    from metro_exudyn.studies.vehicle_calibration import RANGES
+    get = lambda key: values.get(f"vehicle.{key}", getattr(nominal, key))
+    F = nominal.spring_set.preload
+    base_t = 2.0 * (nominal.car_body_mass + 2.0 * nominal.frame_mass
+                    + 4.0 * (get("wheelset_mass") + get("arm_mass"))) / 1e3
+    per_lever_t = 8.0 * F / GRAVITY / 1e3
+    b, ratio0 = get("bush_offset"), nominal.spring_offset / nominal.bush_offset
+    lo_t, hi_t = FULL_CAR_MASS_RANGE_T
+    s_of = lambda m_t: b * (ratio0 + (m_t - base_t) / per_lever_t)
+    lo, hi = RANGES["spring_offset"]
+    s_lo, s_hi = max(lo, s_of(lo_t + MASS_MARGIN_T)), min(hi, s_of(hi_t - MASS_MARGIN_T))
+    if not s_lo < s_hi:
+        raise ModelError(f"spring offset: no value in {lo:g}-{hi:g} m keeps the full car within "
+                         f"{lo_t:g}-{hi_t:g} t (arm pivot {b:g} m)")
+    return float(s_lo), float(s_hi)
 
 
 def primary_damping_window(vehicle) -> tuple[float, float]:
-    """[c_lo, c_hi] [N s/m]: the literature coefficient range (the vehicle calibration's) cut to
-    where the bogie bounce damping ratio stays within the plausibility limits; ModelError if empty."""
-    from metro_exudyn.studies.vehicle_calibration import RANGES
-    lo, hi = RANGES["primary_damping"]
-    z_lo_limit, z_hi_limit = BOGIE_ZETA_RANGE
-    z0 = bogie_bounce_damping_ratio(replace(vehicle, primary_damping=lo))
-    z1 = bogie_bounce_damping_ratio(replace(vehicle, primary_damping=2.0 * lo))
-    if not (np.isfinite(z0) and np.isfinite(z1) and z1 > z0):
-        raise ModelError(f"primary damper: no bogie bounce mode, or one it does not damp, at "
-                         f"{lo / 1e3:g}-{2 * lo / 1e3:g} kN s/m")
-    if z0 > z_hi_limit:
-        raise ModelError(f"bogie bounce damping ratio {z0:.3f} with the least primary damper "
-                         f"{lo / 1e3:g} kN s/m (allowed {z_lo_limit:g}-{z_hi_limit:g})")
-    slope = (z1 - z0) / lo
-    c_lo = max(lo, lo + (z_lo_limit - z0) / slope)
-    c_hi = lo + (z_hi_limit - EDGE_MARGIN - z0) / slope
-    if c_hi < hi:       # the ratio curves up a little: one secant step from the line's estimate
-        z2 = bogie_bounce_damping_ratio(replace(vehicle, primary_damping=c_hi))
-        c_hi = c_hi + (z_hi_limit - EDGE_MARGIN - z2) * (c_hi - 2.0 * lo) / (z2 - z1)
-    return float(c_lo), float(min(hi, c_hi))
-
-
-def primary_damping_for(vehicle, level: float) -> float:
-    """The primary damper coefficient [N s/m] at ``level`` (0..1) of the vehicle's window."""
-    c_lo, c_hi = primary_damping_window(vehicle)
-    return c_lo + float(level) * (c_hi - c_lo)
+    """The primary damper's window at the vehicle's secondary damper [N s/m]."""
+    from metro_exudyn.solvers.vehicle_response import RigidSupportModes
+    return damping_window(RigidSupportModes(vehicle), PRIMARY)
 
 
 def target_values(vehicle) -> dict:
-    """The level of the vehicle's own coefficient (the default model must lie inside [0, 1])."""
-    c_lo, c_hi = primary_damping_window(vehicle)
-    return {PRIMARY_DAMPING_LEVEL: (vehicle.primary_damping - c_lo) / (c_hi - c_lo)}
+    """The levels of the vehicle's own values (the default model must lie inside [0, 1])."""
+    from metro_exudyn.solvers.vehicle_response import RigidSupportModes
+    solver = RigidSupportModes(vehicle)
+    out = {t.level: level_of(damping_window(solver, t), getattr(vehicle, t.field)) for t in DAMPING_TARGETS}
+    out[SPRING_OFFSET_LEVEL] = level_of(spring_offset_window(vehicle, {}), vehicle.spring_offset)
+    return out
