@@ -93,9 +93,8 @@ def damping_window(solver, target: DampingTarget, fixed: dict | None = None) -> 
     c_lo, c_hi = lo, hi
     for k, (prefix, z_min, z_max) in enumerate(target.bounds):
         (a0, b0), (a1, b1) = r0[k], r1[k]
-        if not (np.all(np.isfinite([a0, b0, a1, b1])) and a1 > a0 and b1 > b0):
-            raise ModelError(f"{name}: no {prefix} mode, or one it does not damp, at "
-                             f"{lo / 1e3:g}-{2 * lo / 1e3:g} kN s/m")
+        if not np.all(np.isfinite([a0, b0, a1, b1])):
+            raise ModelError(f"{name}: no {prefix} mode at {lo / 1e3:g}-{2 * lo / 1e3:g} kN s/m")
         if b0 > z_max:
             raise ModelError(f"{prefix} damping ratio {b0:.3f} with the least {name} {lo / 1e3:g} kN s/m "
                              f"(allowed {z_min:g}-{z_max:g})")
@@ -109,9 +108,13 @@ def damping_window(solver, target: DampingTarget, fixed: dict | None = None) -> 
                 c = c + (goal - z2) * (c - 2.0 * lo) / (z2 - z1)
             return float(np.clip(c, lo, hi))
 
-        if z_min > 0:
+        if a0 < z_min + EDGE_MARGIN:      # the least ratio must rise to its limit: the damper must damp it
+            if not a1 > a0:
+                raise ModelError(f"{prefix} damping ratio {a0:.3f} below {z_min:g} and not raised by the {name} "
+                                 f"({lo / 1e3:g}-{2 * lo / 1e3:g} kN s/m)")
             c_lo = max(c_lo, edge(z_min + EDGE_MARGIN, a0, a1, 0))
-        c_hi = min(c_hi, edge(z_max - EDGE_MARGIN, b0, b1, 1))
+        if b1 > b0:                       # a ratio the damper does not raise sets no upper edge
+            c_hi = min(c_hi, edge(z_max - EDGE_MARGIN, b0, b1, 1))
     if not c_lo < c_hi:
         raise ModelError(f"{name}: no coefficient in {lo / 1e3:g}-{hi / 1e3:g} kN s/m keeps the damping ratios "
                          f"within {'; '.join(f'{p} {a:g}-{b:g}' for p, a, b in target.bounds)}")
