@@ -125,15 +125,17 @@ def sample_models(sample: Sample, track: str, vehicle_name: str = "metro_b"):
     return case_models(Case(sample.model_params, settings))
 
 
-def resolve_targets(sample: Sample, vehicle_name: str = "metro_b") -> Sample:
+def resolve_targets(sample: Sample, vehicle_name: str = "metro_b", solver=None) -> Sample:
     """The sample with the damper coefficients its damping levels need (:mod:`targets`) added to
-    ``derived``; ModelError when a window is empty within the literature ranges."""
+    ``derived``; ModelError when a window is empty within the literature ranges.  ``solver``: a
+    :class:`~metro_exudyn.solvers.vehicle_response.RigidSupportModes` of the sample's vehicle
+    (built here when None)."""
     values = dict(sample.values)
     levels = {t.level: values[t.level] for t in DAMPING_TARGETS if t.level in values}
     if not levels or any(f"vehicle.{t.field}" in dict(sample.derived) for t in DAMPING_TARGETS):
         return sample
-    vehicle = sample_models(sample, "slab60", vehicle_name)[0]
-    solved = resolve_dampers(vehicle, levels)
+    vehicle = solver.vehicle if solver is not None else sample_models(sample, "slab60", vehicle_name)[0]
+    solved = resolve_dampers(vehicle, levels, solver)
     return Sample(sample.values, sample.derived + tuple((f"vehicle.{k}", c) for k, c in solved.items()))
 
 

@@ -131,11 +131,12 @@ def level_of(window: tuple[float, float], value: float) -> float:
     return (value - lo) / (hi - lo)
 
 
-def resolve_dampers(vehicle, levels: dict) -> dict:
+def resolve_dampers(vehicle, levels: dict, solver=None) -> dict:
     """{field: coefficient} of the damping levels given in ``levels`` {pseudo path: level}, each at
-    its level of its window (secondary first, then primary at the resolved secondary)."""
+    its level of its window (secondary first, then primary at the resolved secondary).
+    ``solver``: the vehicle's RigidSupportModes, when the caller solves its modes too."""
     from metro_exudyn.solvers.vehicle_response import RigidSupportModes
-    solver, out = RigidSupportModes(vehicle), {}
+    solver, out = solver or RigidSupportModes(vehicle), {}
     for target in DAMPING_TARGETS:
         if target.level in levels:
             out[target.field] = at_level(damping_window(solver, target, out), levels[target.level])
