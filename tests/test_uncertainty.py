@@ -124,6 +124,12 @@ def test_spring_offset_window_keeps_the_full_car_in_range():
     assert lo_t < masses[0] < lo_t + 0.1 and hi_t - 0.1 < masses[1] < hi_t
     with pytest.raises(ModelError, match="keeps the full car"):
         spring_offset_window(nominal_vehicle(), {**values, "vehicle.wheelset_mass": 6000.0})
+    # inside a design such a sample is rejected with its reason, not raised
+    from metro_exudyn.studies.uncertainty.evaluate import evaluate
+    heavy = derive({**values, "vehicle.wheelset_mass": 6000.0, SPRING_OFFSET_LEVEL: 0.5})
+    row = evaluate(heavy)
+    assert row["accepted"] is False and "keeps the full car" in row["violations"][0]
+    assert answers.rejection_counts([row])["by_constraint"] == {"full car": 1}
 
 
 def test_windows_leave_most_of_the_space_plausible():

@@ -76,6 +76,8 @@ def evaluate(sample: Sample, step_Hz: float = 0.2, vehicle_name: str = "metro_b"
     from metro_exudyn.studies.compare import track_ratios_at_peak
     t0, c0 = time.perf_counter(), time.process_time()
     row = {"values": dict(sample.values), "derived": dict(sample.derived)}
+    if sample.problem:
+        return {**row, "accepted": False, "violations": [sample.problem]}
     try:
         # one rigid-support system for the damper windows and the sample's own modes
         solver = RigidSupportModes(sample_models(sample, "slab60", vehicle_name)[0])

@@ -50,6 +50,7 @@ class Sample:
 
     values: tuple            # ((path, value), ...) sampled, in range-file order
     derived: tuple           # ((path, value), ...) derived from the paper's statements
+    problem: str = ""        # why the derived values do not exist (the sample is rejected for it)
 
     @property
     def params(self) -> tuple:
@@ -91,7 +92,17 @@ def spring_geometry(spring, coil_diameter: float) -> tuple[float, float]:
 
 
 def derive(values: dict, vehicle_name: str = "metro_b") -> Sample:
-    """The sample for sampled ``values`` {path: value}: adds the derived values (module docstring)."""
+    """The sample for sampled ``values`` {path: value}: adds the derived values (module docstring).
+    When they do not exist (e.g. no spring offset keeps the full car plausible) the sample carries
+    the reason in ``problem`` and is rejected when evaluated, not raised: a whole design is derived
+    before any sample runs."""
+    try:
+        return _derive(values, vehicle_name)
+    except ModelError as e:
+        return Sample(tuple(values.items()), (), problem=str(e))
+
+
+def _derive(values: dict, vehicle_name: str) -> Sample:
     v0 = nominal_vehicle(vehicle_name)
     derived = {}
     if SPRING_OFFSET_LEVEL in values:

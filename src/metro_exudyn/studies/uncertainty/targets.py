@@ -21,7 +21,8 @@ The damping ratios are close to linear in the coefficient over the windows (meas
 default vehicle: bogie bounce 0.407 / 0.464 / 0.580 at 3 / 4 / 6 kN s/m), so each window edge comes
 from two mode solves and one secant step (one Exudyn system per sample, the coefficients set in
 place: :class:`~metro_exudyn.solvers.vehicle_response.RigidSupportModes`).  The secondary window is
-solved first (at the vehicle's primary damper), the primary one at the resolved secondary damper.
+solved first (with the primary damper at its least literature value, 3 kN s/m), the primary one at
+the resolved secondary damper.
 Every sample's own modes are then checked against every limit as any other sample's
 (:func:`~metro_exudyn.studies.uncertainty.space.plausibility_violations`).  An empty window
 rejects the sample, with its reason.
