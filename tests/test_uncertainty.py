@@ -24,7 +24,9 @@ from metro_exudyn.studies.uncertainty.space import (
     plausibility_violations,
     sample_models,
     spring_geometry,
+    spring_offset_window,
     study_ranges,
+    target_values,
 )
 from metro_exudyn.studies.uncertainty.targets import (
     PRIMARY,
@@ -36,8 +38,6 @@ from metro_exudyn.studies.uncertainty.targets import (
     damping_window,
     primary_damping_window,
     resolve_dampers,
-    spring_offset_window,
-    target_values,
 )
 
 

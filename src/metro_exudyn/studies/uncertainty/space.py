@@ -26,20 +26,22 @@ from functools import lru_cache
 
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.vehicle import GRAVITY
-from metro_exudyn.parts.vehicle_plausibility import full_car_violation, mode_violations
+from metro_exudyn.parts.vehicle_plausibility import FULL_CAR_MASS_RANGE_T, full_car_violation, mode_violations
 from metro_exudyn.studies.uncertainty.targets import (
     DAMPING_TARGETS,
     SPRING_OFFSET_LEVEL,
     TARGET_UNITS,
     at_level,
+    damping_window,
+    level_of,
     resolve_dampers,
-    spring_offset_window,
 )
 
 TRACKS = ("slab60", "slab20", "booted")
 
 # plausibility constraints (each with its source)
 SPRING_SET_LOAD_TOLERANCE = 0.02          # paper §2.2: 22 kN per set; the paper table's +-2 %
+MASS_MARGIN_T = 0.05                      # the spring-offset window ends this far inside the full-car limit
 EQ1_TOLERANCE = 0.05                      # paper §2.4: Eq. 1 within 5 % of the FE static stiffness
 SPRING_NAMES = ("inner", "outer")
 
@@ -102,6 +104,33 @@ def derive(values: dict, vehicle_name: str = "metro_b") -> Sample:
         return Sample(tuple(values.items()), (), problem=str(e))
 
 
+def _car_body_mass(v0, bush_offset: float, spring_offset: float, frame_mass: float) -> float:
+    """Car body [kg] that keeps the nominal spring-set load with this lever and frame (module docstring)."""
+    d_lever = _lever(bush_offset, spring_offset) - _lever(v0.bush_offset, v0.spring_offset)
+    return v0.car_body_mass + 4.0 * (v0.spring_set.preload * d_lever / GRAVITY - (frame_mass - v0.frame_mass) / 2.0)
+
+
+def spring_offset_window(v0, values: dict) -> tuple[float, float]:
+    """[s_lo, s_hi] [m]: the calibration's spring-offset range cut to where the full car, with the
+    car body :func:`derive` gives, stays 35-45 t (inside by MASS_MARGIN_T).  The full car is affine
+    in the lever (b + s) / b, so two offsets give the line; ModelError when the window is empty.
+    ``values``: the sample's other sampled values {path: value}."""
+    from metro_exudyn.studies.vehicle_calibration import RANGES
+    get = lambda key: values.get(f"vehicle.{key}", getattr(v0, key))
+    b, frame = get("bush_offset"), get("frame_mass")
+    full_t = lambda s: _full_car_kg(_car_body_mass(v0, b, s, frame), frame, get("wheelset_mass"),
+                                    get("arm_mass")) / 1e3
+    f0, f1 = full_t(0.0), full_t(1.0)
+    s_of = lambda m_t: (m_t - f0) / (f1 - f0)
+    lo_t, hi_t = FULL_CAR_MASS_RANGE_T
+    lo, hi = RANGES["spring_offset"]
+    s_lo, s_hi = max(lo, s_of(lo_t + MASS_MARGIN_T)), min(hi, s_of(hi_t - MASS_MARGIN_T))
+    if not s_lo < s_hi:
+        raise ModelError(f"spring offset: no value in {lo:g}-{hi:g} m keeps the full car within "
+                         f"{lo_t:g}-{hi_t:g} t (arm pivot {b:g} m)")
+    return float(s_lo), float(s_hi)
+
+
 def _derive(values: dict, vehicle_name: str) -> Sample:
     v0 = nominal_vehicle(vehicle_name)
     derived = {}
@@ -111,7 +140,7 @@ def _derive(values: dict, vehicle_name: str) -> Sample:
     d_lever = _lever(get("bush_offset"), get("spring_offset")) - _lever(v0.bush_offset, v0.spring_offset)
     d_frame = get("frame_mass") - v0.frame_mass
     if d_lever or d_frame:
-        car = v0.car_body_mass + 4.0 * (v0.spring_set.preload * d_lever / GRAVITY - d_frame / 2.0)
+        car = _car_body_mass(v0, get("bush_offset"), get("spring_offset"), get("frame_mass"))
         if not car > 0:
             raise ModelError(f"sample: derived car-body mass {car:g} kg is not positive")
         derived["vehicle.car_body_mass"] = car
@@ -150,12 +179,20 @@ def resolve_targets(sample: Sample, vehicle_name: str = "metro_b", solver=None) 
     return Sample(sample.values, sample.derived + tuple((f"vehicle.{k}", c) for k, c in solved.items()))
 
 
+def target_values(vehicle) -> dict:
+    """The levels of the vehicle's own values (the default model must lie inside [0, 1])."""
+    from metro_exudyn.solvers.vehicle_response import RigidSupportModes
+    solver = RigidSupportModes(vehicle)
+    out = {t.level: level_of(damping_window(solver, t), getattr(vehicle, t.field)) for t in DAMPING_TARGETS}
+    out[SPRING_OFFSET_LEVEL] = level_of(spring_offset_window(vehicle, {}), vehicle.spring_offset)
+    return out
+
+
 def study_ranges(name: str = "ranges", vehicle_name: str = "metro_b"):
     """The study's range file, validated against the default models and the design targets."""
     from metro_exudyn.parts.ranges import load_ranges
     from metro_exudyn.parts.track import load_track
     from metro_exudyn.studies.sweep.grid import MODEL_KEYS
-    from metro_exudyn.studies.uncertainty.targets import target_values
     nominal = nominal_vehicle(vehicle_name)
     return load_ranges(name, MODEL_KEYS | TARGET_UNITS, nominal, {t: load_track(t) for t in TRACKS},
                        target_values(nominal))
@@ -167,10 +204,13 @@ def column(path: str) -> str:
     return path.replace(".", "_") if path in TARGET_UNITS else column_name(path)
 
 
+def _full_car_kg(car_body: float, frame: float, wheelset: float, arm: float) -> float:
+    return 2.0 * (car_body + 2.0 * frame + 4.0 * wheelset + 4.0 * arm)
+
+
 def full_car_mass(vehicle) -> float:
     """Full car with bogies [kg] (two sides of the one-side model; spring masses left out)."""
-    return 2.0 * (vehicle.car_body_mass + 2.0 * vehicle.frame_mass + 4.0 * vehicle.wheelset_mass
-                  + 4.0 * vehicle.arm_mass)
+    return _full_car_kg(vehicle.car_body_mass, vehicle.frame_mass, vehicle.wheelset_mass, vehicle.arm_mass)
 
 
 def plausibility_violations(vehicle, static=None, modes=None) -> list[str]:

@@ -10,7 +10,7 @@ calibration's) and the constraint overlap for that sample's other values:
 - **spring offset** (axle to spring-set centre) against the full-car mass 35-45 t: the car body is
   derived from the paper's 22 kN spring-set load through the arm lever (b + s) / b
   (:func:`~metro_exudyn.studies.uncertainty.space.derive`), so the full car is affine in s and the
-  window is closed form;
+  window is closed form (:func:`~metro_exudyn.studies.uncertainty.space.spring_offset_window`);
 - **secondary damper** against the car-body bounce damping ratio 0.1-0.3, and so that the least
   primary damper still leaves the bogie damping ratios below 0.5 (the secondary damper damps the
   bogie too);
@@ -34,8 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from metro_exudyn.model.config import ModelError
-from metro_exudyn.parts.vehicle import GRAVITY
-from metro_exudyn.parts.vehicle_plausibility import BOGIE_ZETA_RANGE, CAR_BODY_ZETA_RANGE, FULL_CAR_MASS_RANGE_T
+from metro_exudyn.parts.vehicle_plausibility import BOGIE_ZETA_RANGE, CAR_BODY_ZETA_RANGE
 
 PRIMARY_DAMPING_LEVEL = "vehicle.primary_damping_level"
 SECONDARY_DAMPING_LEVEL = "vehicle.secondary_damping_level"
@@ -43,7 +42,6 @@ SPRING_OFFSET_LEVEL = "vehicle.spring_offset_level"
 #: pseudo path -> SI unit (beside the sweep's model keys in the range file)
 TARGET_UNITS = {SPRING_OFFSET_LEVEL: "1", SECONDARY_DAMPING_LEVEL: "1", PRIMARY_DAMPING_LEVEL: "1"}
 EDGE_MARGIN = 0.002            # a damping window ends this far inside the damping-ratio limit
-MASS_MARGIN_T = 0.05           # the spring-offset window ends this far inside the full-car limit
 MODE_F_MAX_HZ = 20.0
 
 
@@ -144,40 +142,7 @@ def resolve_dampers(vehicle, levels: dict, solver=None) -> dict:
     return out
 
 
-def spring_offset_window(nominal, values: dict) -> tuple[float, float]:
-    """[s_lo, s_hi] [m]: the literature spring-offset range cut to where the full car (with the car
-    body the 22 kN spring-set load gives through the lever, :func:`space.derive`) stays 35-45 t.
-
-    Full car = 2 (m_car + 2 m_frame + 4 (m_wheelset + m_arm)) with m_car = m_car0 + 4 (F / g
-    (lever - lever0) - (m_frame - m_frame0) / 2): the frame mass cancels and the full car is
-    affine in the lever (b + s) / b.  ``values``: the sample's other values {path: value}."""
-    from metro_exudyn.studies.vehicle_calibration import RANGES
-    get = lambda key: values.get(f"vehicle.{key}", getattr(nominal, key))
-    F = nominal.spring_set.preload
-    base_t = 2.0 * (nominal.car_body_mass + 2.0 * nominal.frame_mass
-                    + 4.0 * (get("wheelset_mass") + get("arm_mass"))) / 1e3
-    per_lever_t = 8.0 * F / GRAVITY / 1e3
-    b, ratio0 = get("bush_offset"), nominal.spring_offset / nominal.bush_offset
-    lo_t, hi_t = FULL_CAR_MASS_RANGE_T
-    s_of = lambda m_t: b * (ratio0 + (m_t - base_t) / per_lever_t)
-    lo, hi = RANGES["spring_offset"]
-    s_lo, s_hi = max(lo, s_of(lo_t + MASS_MARGIN_T)), min(hi, s_of(hi_t - MASS_MARGIN_T))
-    if not s_lo < s_hi:
-        raise ModelError(f"spring offset: no value in {lo:g}-{hi:g} m keeps the full car within "
-                         f"{lo_t:g}-{hi_t:g} t (arm pivot {b:g} m)")
-    return float(s_lo), float(s_hi)
-
-
 def primary_damping_window(vehicle) -> tuple[float, float]:
     """The primary damper's window at the vehicle's secondary damper [N s/m]."""
     from metro_exudyn.solvers.vehicle_response import RigidSupportModes
     return damping_window(RigidSupportModes(vehicle), PRIMARY)
-
-
-def target_values(vehicle) -> dict:
-    """The levels of the vehicle's own values (the default model must lie inside [0, 1])."""
-    from metro_exudyn.solvers.vehicle_response import RigidSupportModes
-    solver = RigidSupportModes(vehicle)
-    out = {t.level: level_of(damping_window(solver, t), getattr(vehicle, t.field)) for t in DAMPING_TARGETS}
-    out[SPRING_OFFSET_LEVEL] = level_of(spring_offset_window(vehicle, {}), vehicle.spring_offset)
-    return out
