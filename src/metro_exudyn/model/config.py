@@ -39,8 +39,19 @@ def warn(message: str) -> None:
     warnings.warn(ModelWarning(message), stacklevel=2)
 
 
+MODELS_ENV = "METRO_EXUDYN_MODELS"
+
+
 def models_dir() -> Path:
-    """The embedded model directory (installed copy first, then the source checkout)."""
+    """The model directory: ``$METRO_EXUDYN_MODELS`` when set (a user's or a mutation check's copy of
+    models/, same layout), else the embedded one (installed copy first, then the source checkout)."""
+    import os
+    override = os.environ.get(MODELS_ENV)
+    if override:
+        folder = Path(override)
+        if not folder.is_dir():
+            raise ModelError(f"{MODELS_ENV}={override}: not a directory (allowed: a copy of models/ with its kind folders)")
+        return folder
     package = Path(__file__).resolve().parents[1]
     for candidate in (package / "models", package.parents[1] / "models"):
         if candidate.is_dir():
