@@ -17,7 +17,6 @@ from metro_exudyn.parts.spring import (
     bergstraesser_factor,
     load_spring_set,
     preload_share,
-    shear_stress_per_force,
     static_stiffness,
     surge_frequency_fixed_fixed,
 )
@@ -108,12 +107,23 @@ def test_static_stiffness_against_eq1_and_paper_fe():
         assert k == pytest.approx(paper_kN * 1e3, rel=0.02)
 
 
+def _en13906_shear_MPa(name: str) -> float:
+    """EN 13906-1 written out from the drawing values: tau = k 8 F D / (pi d^3), Bergstraesser
+    k = (w + 0.5) / (w - 0.75), w = D / d; F the spring's share of the set preload, both springs
+    deflecting alike (shares as G d^4 / (8 n D^3))."""
+    def rate(s):
+        return s.shear_modulus * s.wire_diameter**4 / (8 * s.active_coils * s.coil_diameter**3)
+    s = SS.spring(name)
+    force = SS.preload * rate(s) / (rate(SS.inner) + rate(SS.outer))
+    w = s.coil_diameter / s.wire_diameter
+    return (w + 0.5) / (w - 0.75) * 8 * force * s.coil_diameter / (math.pi * s.wire_diameter**3) / 1e6
+
+
 def test_static_inner_fibre_shear_against_en13906_bergstraesser():
     st = static_block(SS)
     for name in ("inner", "outer"):
-        s = SS.spring(name)
-        en = shear_stress_per_force(s) * preload_share(SS, name) / 1e6
-        assert st["en13906_shear_MPa"][name] == pytest.approx(en)
+        en = _en13906_shear_MPa(name)
+        assert st["en13906_shear_MPa"][name] == pytest.approx(en, rel=1e-12)
         assert st["static_shear_MPa"][name] == pytest.approx(en, rel=0.03)   # issue 15: within 3 %
 
 

@@ -25,6 +25,27 @@ def test_damped_modes_of_two_oscillators_match_closed_form():
     assert abs(shapes[0, 0]) > 0.99 * np.abs(shapes[:, 0]).max() and abs(shapes[1, 1]) > 0.99 * np.abs(shapes[:, 1]).max()
 
 
+def test_damped_modes_of_a_coupled_two_mass_system_match_its_characteristic_roots():
+    """Non-proportional damping (a dashpot on one of two coupled masses): the roots of
+    det(M s^2 + D s + K) = 0, a quartic solved by numpy's polynomial roots, independent of the
+    state-space eigenproblem damped_modes solves."""
+    from numpy.polynomial import polynomial as P
+    M = np.diag([2.0, 1.0])
+    K = np.array([[3000.0, -1000.0], [-1000.0, 1000.0]])
+    D = np.array([[0.0, 0.0], [0.0, 3.0]])
+
+    def entry(i, j):                      # M s^2 + D s + K as a polynomial in s, low to high
+        return [K[i, j], D[i, j], M[i, j]]
+    lam = P.polyroots(P.polysub(P.polymul(entry(0, 0), entry(1, 1)), P.polymul(entry(0, 1), entry(1, 0))))
+    lam = lam[lam.imag > 0]
+    lam = lam[np.argsort(np.abs(lam))]
+    f_n, f_d, zeta, _ = damped_modes(LinearSystem(M, K, D, np.eye(2)))
+    assert f_n == pytest.approx(np.abs(lam) / (2 * np.pi), rel=1e-9)
+    assert f_d == pytest.approx(lam.imag / (2 * np.pi), rel=1e-9)
+    assert zeta == pytest.approx(-lam.real / np.abs(lam), rel=1e-9)
+    assert zeta[0] != pytest.approx(zeta[1], rel=0.1)    # not a proportionally damped pair in disguise
+
+
 def test_f_max_cuts_modes():
     f_n, *_ = damped_modes(_sdof_pair(5.0, 0.1, 70.0, 0.1), f_max=20.0)
     assert f_n == pytest.approx([5.0])
@@ -44,13 +65,23 @@ def test_every_vehicle_mode_has_a_damping_ratio(modes):
     assert any("pitch" in n and "bogie" in n for n in names)
 
 
-def test_lightly_damped_spring_surge_and_undamped_frequency_close(modes):
-    # the steel's loss factor 0.001 and the pad's 0.25 give a small ratio; the natural frequency of a
-    # lightly damped mode is the undamped one (within zeta^2 / 2)
+def test_lightly_damped_spring_surge_lies_near_the_undamped_eigenfrequency(modes):
+    """The undamped eigenfrequencies of the same M, K from an independent symmetric eigen-solve
+    (scipy.linalg.eigh, no damping): light damping moves a mode's natural frequency by less than
+    its damping ratio (measured: inner surge 57.28 Hz against 57.25 Hz undamped, 8e-4 with
+    zeta = 0.004; non-proportional damping (pad, bush) shifts it by more than zeta^2 / 2)."""
+    import scipy.linalg as sla
+
+    from metro_exudyn.parts.vehicle import load_vehicle
+    from metro_exudyn.solvers.vehicle_response import RigidSupportModes
+    # the steel's loss factor 0.001 and the pad's 0.25 give a small ratio
     surge = next(m for m in modes if m["name"] == "inner-spring surge")
     assert surge["damping_ratio"] < 0.05
-    assert surge["damped_frequency_Hz"] == pytest.approx(surge["frequency_Hz"] * np.sqrt(1 - surge["damping_ratio"] ** 2),
-                                                         rel=1e-9)
+    lin = RigidSupportModes(load_vehicle())._linear_parts(condensed=False)[0]   # M, K as in the modes, dampers off
+    undamped_Hz = np.sqrt(np.clip(sla.eigh(lin.K, lin.M, eigvals_only=True), 0.0, None)) / (2 * np.pi)
+    nearest = undamped_Hz[np.argmin(np.abs(undamped_Hz - surge["frequency_Hz"]))]
+    assert abs(surge["frequency_Hz"] / nearest - 1) < surge["damping_ratio"], (surge, nearest)
+    assert abs(surge["damped_frequency_Hz"] / nearest - 1) < surge["damping_ratio"], (surge, nearest)
 
 
 def test_vehicle_json_has_damping_ratio(capsys):
