@@ -292,9 +292,25 @@ def test_excitation_lines_are_sleeper_passing_and_the_dominant_corrugation_wavel
     lam = sorted(e.wavelength_m for e in excitations(_rows_speed_track(), "aar5"))
     # slab track sleepers every 0.6 m (paper §3.2); corrugation.toml's strongest bands 0.398 and 0.501 m
     assert lam == pytest.approx([0.39811, 0.50119, 0.6])
-    # sleeper passing at 90 km/h: 25 / 0.6 = 41.67 Hz; 0.398 m corrugation meets slab60's P2 at
-    # v = f lambda = 61.1 * 0.39811 * 3.6 = 87.6 km/h (the paper's 90 km/h line: corrugation at P2)
-    assert 61.1 * 0.39811 * 3.6 == pytest.approx(87.57, abs=0.01)
+
+
+def test_campbell_diagram_marks_each_coincidence_where_v_equals_f_lambda(tmp_path, monkeypatch):
+    """A crossing of an excitation line f = v / lambda with a system frequency f is marked at
+    v = f lambda: the 0.398 m corrugation meets slab60's P2 (61.1 Hz) at 61.1 * 0.39811 * 3.6 =
+    87.6 km/h (the paper's 90 km/h case: corrugation at P2); slab20's 37.0 Hz meets sleeper passing
+    (0.6 m) at 79.9 km/h."""
+    from metro_exudyn.output.figures import sweep as figure
+    from metro_exudyn.output.sweep_files import excitations, x_axis
+    drawn = []
+    monkeypatch.setattr(figure, "save", lambda fig, path: drawn.append(fig))
+    rows = _rows_speed_track()
+    figure.coincidence_map(tmp_path / "a.png", rows, "speed x track", x_axis("speed"), "track", excitations(rows, "aar5"))
+    campbell = next(ax for ax in drawn[0].axes if ax.get_title().startswith("Campbell"))
+    marks = {(round(a.xy[0], 2), round(a.xy[1], 2)): a.get_text() for a in campbell.texts if hasattr(a, "xy")}
+    assert marks[(87.57, 61.1)] == "88 km/h"
+    assert marks[(79.92, 37.0)] == "80 km/h"
+    for (v, f) in marks:                      # every mark on an excitation line, inside the 0-120 km/h axis
+        assert 0 < v <= 120 and min(abs(v / 3.6 / f - lam) for lam in (0.39811, 0.50119, 0.6)) < 1e-3, (v, f)
 
 
 def test_coincidence_diagram_is_drawn_over_speed_and_over_a_parameter(tmp_path):
