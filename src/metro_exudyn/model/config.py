@@ -6,8 +6,9 @@ Every physical value in a model file is an inline table::
 
 ``unit`` must be the SI unit the loader expects (a guard against mm/MN mix-ups) and
 ``provenance`` must start with one of :data:`PROVENANCE_KINDS`.  Loaders read a file through
-:class:`Table`, which checks type and range key by key, and finally :meth:`Table.done` rejects
-unknown keys.  Any problem raises :class:`ModelError` whose message is one line naming the file,
+:class:`Table`, which checks type and range key by key against the key's entry in
+:mod:`metro_exudyn.model.schema` (unit, range and default are declared there, once), and finally
+:meth:`Table.done` rejects unknown keys.  Any problem raises :class:`ModelError` whose message is one line naming the file,
 the key and the allowed range; the CLI turns it into exit code 2.
 """
 from __future__ import annotations
@@ -20,6 +21,8 @@ from pathlib import Path
 from typing import Any, Iterable
 
 import tomllib
+
+from metro_exudyn.model.schema import REQUIRED, Key, format_range, lookup
 
 PROVENANCE_KINDS = ("paper", "reconstructed", "standard", "literature", "numerical")
 
@@ -77,7 +80,9 @@ def resolve_model_file(name_or_path: str | Path, kind: str, also: str = "a .toml
     raise ModelError(f"unknown {kind} model '{name_or_path}' (allowed: {', '.join(known)} or {also}){hint}")
 
 
-def read_toml(path: str | Path) -> "Table":
+def read_toml(path: str | Path, kind: str | None = None) -> "Table":
+    """The file's top-level table; ``kind`` (a folder of models/, e.g. "vehicle") makes every key read
+    through it take unit, range and default from :mod:`metro_exudyn.model.schema`."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -89,7 +94,7 @@ def read_toml(path: str | Path) -> "Table":
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ModelError(f"{p}: {_syntax_error_where(text, str(e))}TOML syntax error: {e}") from None
-    return Table(data, p, "")
+    return Table(data, p, "", kind=kind)
 
 
 def _syntax_error_where(text: str, message: str) -> str:
@@ -108,10 +113,7 @@ def _syntax_error_where(text: str, message: str) -> str:
     return f"{table + '.' if table and key else table}{key}: " if (table or key) else ""
 
 
-def _fmt_range(gt=None, ge=None, lt=None, le=None) -> str:
-    lo = f"> {gt:g}" if gt is not None else (f">= {ge:g}" if ge is not None else "")
-    hi = f"< {lt:g}" if lt is not None else (f"<= {le:g}" if le is not None else "")
-    return " and ".join(s for s in (lo, hi) if s) or "any finite number"
+_fmt_range = format_range
 
 
 @dataclass
@@ -124,6 +126,24 @@ class Table:
     provenance: dict = field(default_factory=dict)
     _used: set = field(default_factory=set)
     _known: set = field(default_factory=set)
+    kind: str | None = None          # model kind: keys are declared in metro_exudyn.model.schema
+
+    def spec(self, key: str) -> Key:
+        """The schema entry of a key of this table (KeyError: the loader reads an undeclared key)."""
+        return lookup(self.kind, f"{self.prefix}{key}")
+
+    def _declared(self, key: str, type_: str, given: dict) -> Key:
+        """The key's schema entry; without a kind, one built from the loader's own arguments."""
+        if self.kind is None:
+            default = given.pop("default", ...)
+            return Key(f"{self.prefix}{key}", type_, default=REQUIRED if default is ... else default,
+                       **{n: v for n, v in given.items() if v is not None})
+        if any(v is not None for n, v in given.items() if n != "default") or given.get("default", ...) is not ...:
+            raise TypeError(f"{self.where(key)}: unit, range and default come from the schema, not the loader")
+        k = self.spec(key)
+        if k.type != type_ and not (type_ == "quantity" and k.type == "integer"):
+            raise TypeError(f"{self.where(key)}: read as {type_}, declared as {k.type} in the schema")
+        return k
 
     def where(self, key: str) -> str:
         return f"{self.file}: {self.prefix}{key}"
@@ -134,11 +154,12 @@ class Table:
     def has(self, key: str) -> bool:
         return key in self.data
 
-    def _get(self, key: str, default: Any = ...):
+    def _get(self, key: str, default: Any = ..., allowed: str = ""):
         self._known.add(key)
         if key not in self.data:
             if default is ...:
-                raise self.fail(key, "missing key" + self._suggest(key, self.data))
+                raise self.fail(key, "missing key" + (f" (allowed: {allowed})" if allowed else "")
+                                + self._suggest(key, self.data))
             return default
         self._used.add(key)
         return self.data[key]
@@ -150,23 +171,30 @@ class Table:
         return f" (found '{self.prefix}{match[0]}': a misspelling of '{key}'?)" if match else ""
 
     def table(self, key: str, default: Any = ...) -> "Table":
-        raw = self._get(key, default)
+        k = self._declared(key, "table", {"default": default})
+        default = ... if k.default is REQUIRED else k.default
+        raw = self._get(key, default, k.allowed_text())
         if raw is None:
             return None
         if not isinstance(raw, dict):
-            raise self.fail(key, f"expected a table, got {type(raw).__name__}")
-        return Table(raw, self.file, f"{self.prefix}{key}.", self.provenance)
+            raise self.fail(key, f"expected a table, got {type(raw).__name__} (allowed: {k.allowed_text()})")
+        return Table(raw, self.file, f"{self.prefix}{key}.", self.provenance, kind=self.kind)
 
-    def quantity(self, key: str, unit: str, *, gt=None, ge=None, lt=None, le=None,
+    def quantity(self, key: str, unit: str | None = None, *, gt=None, ge=None, lt=None, le=None,
                  integer: bool = False, default: Any = ...) -> float:
-        """A physical value ``{value, unit, provenance}`` in SI, checked against its range."""
-        raw = self._get(key, default)
+        """A physical value ``{value, unit, provenance}`` in SI, checked against its range (with a
+        kind: unit, range, integer and default from the schema)."""
+        k = self._declared(key, "integer" if integer else "quantity",
+                           {"unit": unit, "gt": gt, "ge": ge, "lt": lt, "le": le, "default": default})
+        unit, gt, ge, lt, le, integer = k.unit, k.gt, k.ge, k.lt, k.le, k.type == "integer"
+        default = ... if k.default is REQUIRED else k.default
+        rng = _fmt_range(gt, ge, lt, le)
+        raw = self._get(key, default, f"{{ value = ..., unit = \"{unit}\", provenance = \"...\" }} with value {rng}")
         if raw is default and default is not ...:
             return default
-        rng = _fmt_range(gt, ge, lt, le)
         if not isinstance(raw, dict):
             raise self.fail(key, f"expected {{ value = ..., unit = \"{unit}\", provenance = \"...\" }}, "
-                                 f"got {type(raw).__name__}")
+                                 f"got {type(raw).__name__} (allowed: {rng})")
         extra = set(raw) - {"value", "unit", "provenance", "range"}
         if extra:
             raise self.fail(key, f"unknown field(s) {sorted(extra)} (allowed: value, unit, provenance, range)")
@@ -179,12 +207,12 @@ class Table:
         if not isinstance(prov, str) or prov.split(":")[0].strip() not in PROVENANCE_KINDS:
             raise self.fail(key, f"provenance must start with one of {', '.join(PROVENANCE_KINDS)}")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(key, f"value must be a number ({rng}), got {type(value).__name__}")
-        if integer and (not float(value).is_integer()):
-            raise self.fail(key, f"value must be a whole number ({rng}), got {value}")
+            raise self.fail(key, f"value must be a number (allowed: {rng}), got {type(value).__name__}")
         v = float(value)
         if not math.isfinite(v):
-            raise self.fail(key, f"value must be finite ({rng}), got {value}")
+            raise self.fail(key, f"value must be finite (allowed: {rng}), got {value}")
+        if integer and not v.is_integer():
+            raise self.fail(key, f"value must be a whole number (allowed: {rng}), got {value}")
         if ((gt is not None and not v > gt) or (ge is not None and not v >= ge)
                 or (lt is not None and not v < lt) or (le is not None and not v <= le)):
             raise self.fail(key, f"value {v:g} {unit} out of range (allowed: {rng})")
@@ -208,23 +236,34 @@ class Table:
                  "the results may not be physical")
 
     def text(self, key: str, choices: Iterable[str] | None = None, default: Any = ...) -> str:
-        raw = self._get(key, default)
+        k = self._declared(key, "text", {"choices": tuple(choices) if choices is not None else None,
+                                         "default": default})
+        choices = k.choices or None
+        default = ... if k.default is REQUIRED else k.default
+        raw = self._get(key, default, k.allowed_text())
         if key not in self.data and default is not ...:
             return default
         if not isinstance(raw, str):
-            raise self.fail(key, f"expected a string, got {type(raw).__name__}")
+            raise self.fail(key, f"expected a string, got {type(raw).__name__} (allowed: {k.allowed_text()})")
         if choices is not None and raw not in choices:
             raise self.fail(key, f"'{raw}' not allowed (allowed: {', '.join(choices)})")
         return raw
 
-    def numbers(self, key: str, unit: str, *, gt=None, ge=None, min_len: int = 1,
-                increasing: bool = False, default: Any = ...) -> tuple[float, ...]:
-        """A list of values ``{ values = [..], unit, provenance }`` (e.g. band levels)."""
-        raw = self._get(key, default)
+    def numbers(self, key: str, unit: str | None = None, *, gt=None, ge=None, min_len: int | None = None,
+                increasing: bool | None = None, default: Any = ...) -> tuple[float, ...]:
+        """A list of values ``{ values = [..], unit, provenance }`` (e.g. band levels); with a kind:
+        unit, range, length and order from the schema."""
+        k = self._declared(key, "numbers", {"unit": unit, "gt": gt, "ge": ge, "min_len": min_len,
+                                            "increasing": increasing, "default": default})
+        unit, gt, ge, lt, le = k.unit, k.gt, k.ge, k.lt, k.le
+        min_len, increasing, length = k.min_len, k.increasing, k.length
+        default = ... if k.default is REQUIRED else k.default
+        raw = self._get(key, default, f"{{ values = [...], unit = \"{unit}\", provenance = \"...\" }}: {k.allowed_text()}")
         if raw is default and default is not ...:
             return default
         if not isinstance(raw, dict) or "values" not in raw or "unit" not in raw or "provenance" not in raw:
-            raise self.fail(key, f"expected {{ values = [...], unit = \"{unit}\", provenance = \"...\" }}")
+            raise self.fail(key, f"expected {{ values = [...], unit = \"{unit}\", provenance = \"...\" }} "
+                                 f"(allowed: {k.allowed_text()})")
         extra = set(raw) - {"values", "unit", "provenance"}
         if extra:
             raise self.fail(key, f"unknown field(s) {sorted(extra)} (allowed: values, unit, provenance)")
@@ -236,12 +275,14 @@ class Table:
         vals = raw["values"]
         if (not isinstance(vals, list) or len(vals) < min_len
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals)):
-            raise self.fail(key, f"values must be a list of at least {min_len} numbers")
+            raise self.fail(key, f"values must be a list of at least {min_len} numbers (allowed: {k.allowed_text()})")
         out = tuple(float(v) for v in vals)
-        rng = _fmt_range(gt, ge)
+        rng = _fmt_range(gt, ge, lt, le)
         for v in out:
-            if not math.isfinite(v) or (gt is not None and not v > gt) or (ge is not None and not v >= ge):
+            if not k.contains(v):
                 raise self.fail(key, f"value {v:g} out of range (allowed: {rng})")
+        if length is not None and len(out) != length:
+            raise self.fail(key, f"{len(out)} values (allowed: exactly {length}, {k.allowed_text()})")
         if increasing and any(b <= a for a, b in zip(out, out[1:])):
             raise self.fail(key, "values must be strictly increasing")
         self.provenance[f"{self.prefix}{key}"] = raw["provenance"]

@@ -69,39 +69,39 @@ class Vehicle:
 def load_vehicle(path: str | Path = "metro_b", spring_set: SpringSet | None = None) -> Vehicle:
     """Read a vehicle model (name under models/vehicle/ or a file path)."""
     file = resolve_model_file(path, "vehicle")
-    t = read_toml(file)
-    t.text("description", default="")
+    t = read_toml(file, "vehicle")
+    t.text("description")
     ss_name = t.text("spring_set")
     ss = spring_set or load_spring_set(ss_name)
     g, cb, bf, ws, arm = (t.table(k) for k in ("geometry", "car_body", "bogie_frame", "wheelset", "radial_arm"))
     bush, pd, sec, con = (t.table(k) for k in ("bush", "primary_damper", "secondary", "contact"))
     v = Vehicle(
         spring_set=ss,
-        bogie_semi_spacing=g.quantity("bogie_semi_spacing", "m", gt=0),
-        semi_wheelbase=g.quantity("semi_wheelbase", "m", gt=0),
-        wheel_radius=g.quantity("wheel_radius", "m", gt=0),
-        car_body_mass=cb.quantity("mass", "kg", gt=0),
-        car_body_pitch_inertia=cb.quantity("pitch_inertia", "kg*m^2", gt=0),
-        car_body_height=cb.quantity("height", "m", gt=0),
-        frame_mass=bf.quantity("mass", "kg", gt=0),
-        frame_pitch_inertia=bf.quantity("pitch_inertia", "kg*m^2", gt=0),
-        frame_height=bf.quantity("height", "m", gt=0),
-        wheelset_mass=ws.quantity("mass", "kg", gt=0),
-        arm_mass=arm.quantity("mass", "kg", gt=0),
-        arm_inertia=arm.quantity("inertia", "kg*m^2", gt=0),
-        bush_offset=arm.quantity("bush_offset", "m", gt=0),
-        spring_offset=arm.quantity("spring_offset", "m", ge=0),
-        damper_offset=arm.quantity("damper_offset", "m", ge=0),
-        bush_vertical_stiffness=bush.quantity("vertical_stiffness", "N/m", gt=0),
-        bush_rotational_stiffness=bush.quantity("rotational_stiffness", "N*m/rad", ge=0),
-        bush_loss_factor=bush.quantity("loss_factor", "1", ge=0, lt=1),
-        primary_damping=pd.quantity("damping", "N*s/m", ge=0),
-        primary_damper_series_stiffness=pd.quantity("series_stiffness", "N/m", gt=0),
-        secondary_stiffness=sec.quantity("stiffness", "N/m", gt=0),
-        secondary_damping=sec.quantity("damping", "N*s/m", ge=0),
-        secondary_damper_series_stiffness=sec.quantity("damper_series_stiffness", "N/m", gt=0),
-        damper_rod_mass=pd.quantity("rod_mass", "kg", gt=0),
-        hertz_constant=con.quantity("hertz_constant", "N/m^1.5", gt=0),
+        bogie_semi_spacing=g.quantity("bogie_semi_spacing"),
+        semi_wheelbase=g.quantity("semi_wheelbase"),
+        wheel_radius=g.quantity("wheel_radius"),
+        car_body_mass=cb.quantity("mass"),
+        car_body_pitch_inertia=cb.quantity("pitch_inertia"),
+        car_body_height=cb.quantity("height"),
+        frame_mass=bf.quantity("mass"),
+        frame_pitch_inertia=bf.quantity("pitch_inertia"),
+        frame_height=bf.quantity("height"),
+        wheelset_mass=ws.quantity("mass"),
+        arm_mass=arm.quantity("mass"),
+        arm_inertia=arm.quantity("inertia"),
+        bush_offset=arm.quantity("bush_offset"),
+        spring_offset=arm.quantity("spring_offset"),
+        damper_offset=arm.quantity("damper_offset"),
+        bush_vertical_stiffness=bush.quantity("vertical_stiffness"),
+        bush_rotational_stiffness=bush.quantity("rotational_stiffness"),
+        bush_loss_factor=bush.quantity("loss_factor"),
+        primary_damping=pd.quantity("damping"),
+        primary_damper_series_stiffness=pd.quantity("series_stiffness"),
+        secondary_stiffness=sec.quantity("stiffness"),
+        secondary_damping=sec.quantity("damping"),
+        secondary_damper_series_stiffness=sec.quantity("damper_series_stiffness"),
+        damper_rod_mass=pd.quantity("rod_mass"),
+        hertz_constant=con.quantity("hertz_constant"),
         source=str(file),
     )
     for tab in (g, cb, bf, ws, arm, bush, pd, sec, con, t):
