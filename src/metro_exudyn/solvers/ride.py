@@ -61,9 +61,8 @@ class RideSettings:
                                               # 1 % damage; 1e-2 would move the latter 4 % (README)
     coupling: str = "fixed"         # "moving": the vehicle travels over discrete supports (ride_moving.py)
     damping: str = "viscous"        # loss factors of track layers, pad and bush: "viscous" c = eta k / w_ref
-                                    # or "maxwell" series (models/damping/maxwell.toml); the moving
-                                    # vehicle (ride_moving.py) integrates the viscous form
-                                    # (recorded as info["damping"])
+                                    # or "maxwell" series (models/damping/maxwell.toml); viscous only
+                                    # with coupling "moving" (its travelling-frame fasteners are dashpots)
     spring_model: str = "chain"     # "helix": Craig-Bampton helical-wire springs (assembly/helix_set.py)
 
     def validate(self) -> None:
@@ -88,6 +87,10 @@ class RideSettings:
                              "(allowed: damping 'viscous' for the helix springs)")
         if self.coupling not in COUPLINGS:
             raise ModelError(f"coupling '{self.coupling}' not allowed (allowed: {', '.join(COUPLINGS)})")
+        if self.coupling == "moving" and self.damping != "viscous":
+            # the moving frame's fastener and boot matrices (ride_moving.MovingFrame) hold dashpots only
+            raise ModelError(f"--moving with --damping {self.damping}: not supported "
+                             "(allowed with --moving: --damping viscous)")
         if self.spring_model not in ("chain", "helix") or (self.spring_model == "helix" and self.coupling != "fixed"):
             raise ModelError(f"--spring-model {self.spring_model} not allowed with coupling {self.coupling} "
                              "(allowed: chain; helix with fixed wheels)")
@@ -301,9 +304,8 @@ def _postprocess(vehicle, track_model, profile, settings, h: RideHandles, mbs, Q
     u0 = q_static[wheel_idx] - q_static[rail_idx]
     P0 = hertz_force(vehicle.hertz_constant, d0 - u0)
     info = {"ode2_coordinates": n_full, "track_coordinates": h.n_track,
-            "damping": "viscous" if settings.coupling == "moving" else settings.damping,
-            **({"maxwell": maxwell_record(vehicle, track_model)} if settings.damping == "maxwell"
-               and settings.coupling != "moving" else {})}
+            "damping": settings.damping,
+            **({"maxwell": maxwell_record(vehicle, track_model)} if settings.damping == "maxwell" else {})}
     if settings.spring_model == "helix":   # reduced helix coordinates of axle box 1 (analysis/helix_ride.py)
         ssi = h.items.spring_sets[0]
         info["helix"] = {"items": ssi, **{name: {"q_static": q_static[column[ssi.coordinate_indices(mbs, name)]],
