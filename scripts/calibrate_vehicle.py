@@ -50,7 +50,8 @@ def main() -> None:
             w.writeheader()
             w.writerows(rows)
     current = cal.evaluate(base, tracks, {k: getattr(base, k) for k in cal.RANGES}, check_load=True)
-    rows[0] = cal.evaluate(base, tracks, {k: rows[0][k] for k in cal.RANGES}, check_load=True)
+    # the rows shown with their spring-set load solved (the search leaves it NaN: unmet)
+    rows[:8] = [cal.evaluate(base, tracks, {k: r[k] for k in cal.RANGES}, check_load=True) for r in rows[:8]]
     print(f"targets: {', '.join(cal.TARGETS)}; constraints: {', '.join(cal.CONSTRAINTS)}")
     print(f"{len(rows)} candidates ({a.samples} + {a.refine}), {time.perf_counter() - t0:.0f} s on {a.workers} workers")
     print("label    score  ok  P2 slab60/slab20/booted_Hz  body_Hz/zeta  bogie_zeta min/max  car_t  " + "  ".join(cal.RANGES))

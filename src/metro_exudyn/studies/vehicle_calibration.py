@@ -133,9 +133,10 @@ def range_edges(p: dict, fraction: float = 0.05) -> list[str]:
 
 
 def meets_everything(r: dict, tracks: dict) -> bool:
-    """Every target within its window and every constraint held."""
+    """Every target within its window and every constraint held.  A spring-set load not solved
+    (NaN: :func:`evaluate` without ``check_load``) is not met: evaluate with ``check_load=True``."""
     return (all(abs(r[f"p2_{k}_Hz"] - t.paper_p2_frequency) <= P2_WINDOW_HZ for k, t in tracks.items())
-            and not abs(r["spring_set_load_N"] / 22e3 - 1) > 0.02          # NaN: not checked
+            and abs(r["spring_set_load_N"] / 22e3 - 1) <= 0.02           # False for NaN
             and CAR_BODY_BOUNCE_RANGE_HZ[0] <= r["car_body_bounce_Hz"] <= CAR_BODY_BOUNCE_RANGE_HZ[1]
             and CAR_BODY_ZETA_RANGE[0] <= r["car_body_bounce_damping_ratio"] <= CAR_BODY_ZETA_RANGE[1]
             and BOGIE_ZETA_RANGE[0] <= r["bogie_damping_ratio_min"]
