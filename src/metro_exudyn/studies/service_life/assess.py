@@ -15,7 +15,8 @@
    standard normal quantile, s_seed the standard deviation of log10 of the n per-seed annual
    damages (each seed a different roughness realisation: the scatter of a finite record, whose
    mean the median uses) and t the Student quantile for n - 1 degrees of freedom (no seed term
-   with one seed or in the frequency domain).
+   with one seed or in the frequency domain; with a seed of zero or non-finite damage the log
+   scatter does not exist and a ModelWarning says that the lower bound lacks it).
 
 Time domain: rainflow (the primary estimate) and Dirlik over the Welch PSD; frequency domain:
 Dirlik over the frequency model's stress PSD.
@@ -31,7 +32,7 @@ from statistics import NormalDist
 
 import numpy as np
 
-from metro_exudyn.model.config import ModelError
+from metro_exudyn.model.config import ModelError, warn
 from metro_exudyn.parts.duty import DutyCycle
 from metro_exudyn.parts.spring import SPRING_NAMES
 from metro_exudyn.studies.executor import check_executor
@@ -191,7 +192,7 @@ def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, do
         ks = [k for k, p in enumerate(template) if p["spring"] == spring]
         crit_idx[spring] = max(ks, key=lambda k: mean[k])
     critical = {sp: {**positions[k], "index": k} for sp, k in crit_idx.items()}
-    life = {sp: life_bounds(total[:, k], sn, ps) for sp, k in crit_idx.items()}
+    life = {sp: life_bounds(total[:, k], sn, ps, where=f"{sp} spring, critical position") for sp, k in crit_idx.items()}
     conditions = []
     tot_crit = {sp: mean[k] for sp, k in crit_idx.items()}
     for i, e in enumerate(exposures):
@@ -216,7 +217,7 @@ def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, do
     return Assessment(duty, domain, seeds, ps, sn.summary(), conditions, positions, critical, life, runs, 0.0)
 
 
-def life_bounds(damage_per_year_per_seed, sn, ps: float) -> dict:
+def life_bounds(damage_per_year_per_seed, sn, ps: float, where: str = "") -> dict:
     """Median and lower-bound life from the per-seed annual damages (see the module docstring).
 
     Parameters
@@ -227,6 +228,8 @@ def life_bounds(damage_per_year_per_seed, sn, ps: float) -> dict:
         Gives the S-N life scatter ``log10_life_std``.
     ps : float
         Survival probability of the lower bound.
+    where : str
+        The position, for the warning when the seed scatter cannot be computed.
 
     Returns
     -------
@@ -239,7 +242,12 @@ def life_bounds(damage_per_year_per_seed, sn, ps: float) -> dict:
     median = math.inf if mean == 0 else 1.0 / mean
     u = NormalDist().inv_cdf(ps)
     s_n = sn.log10_life_std
-    s_seed = float(np.std(np.log10(d), ddof=1)) if n >= 2 and np.all(d > 0) else None
+    usable = np.isfinite(d) & (d > 0)          # log10 needs a positive, finite damage per seed
+    s_seed = float(np.std(np.log10(d), ddof=1)) if n >= 2 and np.all(usable) else None
+    if n >= 2 and s_seed is None:
+        warn(f"{where or 'life'}: the seed scatter of the life is not computed ({int(np.sum(~usable))} of {n} "
+             f"seeds give a damage a year that is zero or not finite: {', '.join(f'{x:.3g}' for x in d[~usable])}); "
+             "the lower bound carries the S-N scatter only, not the seed scatter")
     t_q = None
     if s_seed is not None:
         from scipy.stats import t as student_t
