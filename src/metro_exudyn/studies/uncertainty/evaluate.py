@@ -13,7 +13,9 @@ Per sample (paper's model: hysteretic damping, infinite Timoshenko rail, lineari
 
 A sample that breaks a plausibility constraint (:func:`space.plausibility_violations`) or whose
 geometry does not fit (inner spring no longer inside the outer) is returned as rejected, with the
-reasons, and nothing else is computed for it.
+reasons, and nothing else is computed for it.  A sample whose quantities leave a conclusion
+undetermined (e.g. no lasting P2 crossing on slab60: NaN) is returned as rejected with that reason,
+its quantities kept, instead of the comparison turning the NaN into False.
 """
 from __future__ import annotations
 
@@ -33,6 +35,9 @@ from metro_exudyn.studies.uncertainty.targets import MODE_F_MAX_HZ
 SPEED_KM_PER_H = 90.0                         # paper §4.1
 CORRUGATION_BAND_HZ = (40.0, 80.0)            # paper §4.3
 SURGE_P2_HZ = 3.0                             # "inner surge within 3 Hz of P2" (paper §4.2, §5)
+#: the quantities :func:`conclusions` compares (a NaN among them would read as "does not hold")
+CONCLUSION_INPUTS = ("inner_peak_frequency_Hz", "p2_slab60_Hz", "ratio_slab60_to_booted", "ratio_slab60_to_slab20",
+                     "inner_rms_MPa", "outer_rms_MPa", "corrugation_gain_dB")
 
 
 def frequency_grid(step_Hz: float) -> np.ndarray:
@@ -142,12 +147,28 @@ def evaluate(sample: Sample, step_Hz: float = 0.2, vehicle_name: str = "metro_b"
     q["ratio_slab60_to_booted"] = ratios["slab60_to_booted"]
     q["ratio_slab60_to_slab20"] = ratios["slab60_to_slab20"]
     q.update({f"p2_{t}_Hz": p2[t] for t in TRACKS})
-    return to_jsonable({**row, "accepted": True, "violations": [], **q, "wall_time_s": time.perf_counter() - t0,
-                        "cpu_time_s": time.process_time() - c0})
+    undetermined = undetermined_reasons(q)
+    return to_jsonable({**row, "accepted": not undetermined, "violations": undetermined, **q,
+                        "wall_time_s": time.perf_counter() - t0, "cpu_time_s": time.process_time() - c0})
+
+
+def _finite(x) -> bool:
+    return x is not None and math.isfinite(x)
+
+
+def undetermined_reasons(q: dict) -> list[str]:
+    """One rejection reason per conclusion input that is missing or not finite."""
+    why = {"p2_slab60_Hz": "no lasting crossing of the wheel and track receptances on slab60 in the grid (no P2)"}
+    return [f"{k} undetermined: {why.get(k, 'not finite')}, so the conclusions that use it cannot be judged"
+            for k in CONCLUSION_INPUTS if not _finite(q.get(k))]
 
 
 def conclusions(row: dict) -> dict:
-    """The paper's conclusions as booleans of one accepted sample's quantities."""
+    """The paper's conclusions as booleans of one accepted sample's quantities; ValueError if one
+    of them is undetermined (such a sample is rejected by :func:`evaluate`)."""
+    missing = [k for k in CONCLUSION_INPUTS if not _finite(row.get(k))]
+    if missing:
+        raise ValueError(f"conclusions undetermined: {', '.join(missing)} missing or not finite")
     return {
         "inner surge within 3 Hz of P2 on slab60":
             abs(row["inner_peak_frequency_Hz"] - row["p2_slab60_Hz"]) <= SURGE_P2_HZ,
