@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from metro_exudyn.model.config import ModelError, warn
 from metro_exudyn.studies.sweep.grid import column_name
 
 CORRUGATION_MODEL = "corrugation"   # models/roughness/corrugation.toml: its dominant wavelengths are drawn
@@ -48,7 +49,8 @@ def excitations(rows: list[dict], roughness: str) -> list:
     for name in dict.fromkeys(r.get("track") for r in rows):
         try:
             d = load_track(name).sleeper_spacing
-        except Exception:  # noqa: BLE001 - a track file gone since the run: no line rather than no figure
+        except ModelError as e:    # a track file gone or changed since the run: no line rather than no figure
+            warn(f"coincidence map: no sleeper-passing line for track {name} ({e})")
             continue
         if d not in seen:
             seen.add(d)
