@@ -1,0 +1,146 @@
+"""No silent model change (issue 25, item 5): an option pair a solver cannot honour is an error,
+and a value that cannot be computed is a rejection, a warning or an error, never a quiet default."""
+from __future__ import annotations
+
+import math
+import warnings
+from types import SimpleNamespace
+
+import pytest
+
+from metro_exudyn.model.config import ModelError, ModelWarning
+from metro_exudyn.solvers.ride import RideSettings
+
+# --- ride --moving --damping maxwell --------------------------------------------------------------
+
+
+def test_moving_ride_with_maxwell_damping_is_refused_in_the_settings():
+    """The moving frame's fasteners are dashpots (ride_moving.MovingFrame): refused for API and CLI alike."""
+    with pytest.raises(ModelError, match=r"^--moving with --damping maxwell: not supported "
+                                         r"\(allowed with --moving: --damping viscous\)$"):
+        RideSettings(coupling="moving", damping="maxwell").validate()
+    RideSettings(coupling="moving", damping="viscous").validate()      # the pair it integrates
+    RideSettings(coupling="fixed", damping="maxwell").validate()       # Maxwell on fixed wheels stays
+
+
+def test_moving_ride_with_maxwell_damping_exits_2_with_one_line(capsys):
+    from metro_exudyn.cli.main import main
+    assert main(["ride", "--moving", "--damping", "maxwell", "--duration", "4", "--json"]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.splitlines() == ["metro-exudyn ride: error: --moving with --damping maxwell: not supported "
+                                "(allowed with --moving: --damping viscous)"]
+
+
+def test_ride_simulate_refuses_the_pair_before_any_work(monkeypatch):
+    """simulate validates first: the track is never loaded for a pair it cannot honour."""
+    import metro_exudyn.parts.track as track
+    from metro_exudyn.solvers.ride import simulate
+    monkeypatch.setattr(track, "load_track", lambda *a, **k: pytest.fail("loaded a track for refused settings"))
+    with pytest.raises(ModelError, match="--moving with --damping maxwell"):
+        simulate(settings=RideSettings(coupling="moving", damping="maxwell", duration=4.0))
+
+
+# --- vehicle calibration: a spring-set load not solved is not met ---------------------------------
+
+def _calibration_row(load_N: float):
+    from metro_exudyn.studies import vehicle_calibration as cal
+    tracks = {"slab60": SimpleNamespace(paper_p2_frequency=61.0), "slab20": SimpleNamespace(paper_p2_frequency=38.0),
+              "booted": SimpleNamespace(paper_p2_frequency=42.0)}
+    row = {"p2_slab60_Hz": 61.2, "p2_slab20_Hz": 37.9, "p2_booted_Hz": 42.5, "spring_set_load_N": load_N,
+           "car_body_bounce_Hz": 1.0, "car_body_bounce_damping_ratio": 0.2, "bogie_damping_ratio_min": 0.2,
+           "bogie_damping_ratio_max": 0.3, "full_car_t": 40.0}
+    return cal, row, tracks
+
+
+def test_calibration_check_fails_a_nan_spring_set_load():
+    cal, row, tracks = _calibration_row(22.1e3)            # paper §2.2: 22 kN within 2 %
+    assert cal.meets_everything(row, tracks)
+    for load in (math.nan, 23e3):                           # not solved; 4.5 % off
+        assert not cal.meets_everything({**row, "spring_set_load_N": load}, tracks)
+
+
+# --- service-life lower bound: the seed scatter is not dropped silently -----------------------------
+
+SN = SimpleNamespace(log10_life_std=0.2)
+
+
+def test_lower_bound_warns_when_a_seed_scatter_cannot_be_computed():
+    from metro_exudyn.studies.service_life.assess import life_bounds
+    with pytest.warns(ModelWarning, match=r"inner spring, critical position: the seed scatter .* \(1 of 3 seeds .* "
+                                          r"zero or not finite: 0\).*S-N scatter only"):
+        b = life_bounds([1e-3, 0.0, 2e-3], SN, 0.975, where="inner spring, critical position")
+    assert b["seed_log10_std"] is None and b["lower"] == b["sn_only_lower"]     # the numbers as before
+    assert b["median"] == pytest.approx(1.0 / 1e-3)
+
+
+def test_lower_bound_keeps_quiet_where_the_seed_term_is_defined_or_not_meant():
+    from metro_exudyn.studies.service_life.assess import life_bounds
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ModelWarning)
+        one = life_bounds([1e-3], SN, 0.975)                  # one seed (and the frequency domain): no seed term
+        three = life_bounds([1e-3, 1.5e-3, 2e-3], SN, 0.975)
+    assert one["seed_log10_std"] is None
+    assert three["seed_log10_std"] > 0 and three["lower"] < three["sn_only_lower"]
+
+
+# --- uncertainty: a NaN P2 is not "the conclusion does not hold" ----------------------------------
+
+def _accepted_row(**changes):
+    row = {"inner_peak_frequency_Hz": 58.0, "p2_slab60_Hz": 60.0, "ratio_slab60_to_booted": 1.5,
+           "ratio_slab60_to_slab20": 2.0, "inner_rms_MPa": 20.0, "outer_rms_MPa": 10.0, "corrugation_gain_dB": 20.0,
+           "max_in_end_segment": True}
+    return {**row, **changes}
+
+
+def test_conclusions_refuse_an_undetermined_p2():
+    from metro_exudyn.studies.uncertainty.evaluate import conclusions
+    assert all(conclusions(_accepted_row()).values())
+    for p2 in (math.nan, None):                             # in memory; after the JSON store (to_jsonable)
+        with pytest.raises(ValueError, match="p2_slab60_Hz"):
+            conclusions(_accepted_row(p2_slab60_Hz=p2))
+
+
+def test_undetermined_reasons_name_each_conclusion_input():
+    from metro_exudyn.studies.uncertainty.evaluate import undetermined_reasons
+    assert undetermined_reasons(_accepted_row()) == []
+    reasons = undetermined_reasons(_accepted_row(p2_slab60_Hz=math.nan, ratio_slab60_to_booted=None))
+    assert [r.split(":")[0] for r in reasons] == ["p2_slab60_Hz undetermined", "ratio_slab60_to_booted undetermined"]
+    assert "no P2" in reasons[0]
+
+
+@pytest.mark.slow
+def test_a_sample_without_p2_is_rejected_with_its_reason(monkeypatch):
+    """No receptance crossing (P2 NaN on every track): rejected, the reason kept, the quantities kept (14 s)."""
+    import metro_exudyn.solvers.vehicle_response as vr
+    from metro_exudyn.studies.uncertainty import answers
+    from metro_exudyn.studies.uncertainty.evaluate import evaluate
+    from metro_exudyn.studies.uncertainty.space import derive
+    monkeypatch.setattr(vr, "p2_frequency", lambda *a, **k: math.nan)
+    r = evaluate(derive({}), step_Hz=1.0)
+    assert r["accepted"] is False
+    assert len(r["violations"]) == 1 and r["violations"][0].startswith("p2_slab60_Hz undetermined: no lasting crossing")
+    assert r["p2_slab60_Hz"] is None and r["inner_rms_MPa"] > 0
+    assert answers.rejection_counts([r]) == {"n": 1, "by_constraint": {"p2_slab60_Hz undetermined": 1}}
+    assert answers.conclusion_probabilities([r]) == []
+
+
+# --- sweep figures: only a missing track file is passed over, and it is said -----------------------
+
+def test_sweep_figure_warns_for_a_track_it_cannot_read():
+    from metro_exudyn.output.sweep_files import excitations
+    rows = [{"track": "slab60"}, {"track": "no_such_track"}]
+    with pytest.warns(ModelWarning, match="no sleeper-passing line for track no_such_track .*unknown track model"):
+        lines = excitations(rows, "aar5")
+    assert [e.label for e in lines if e.label.startswith("sleeper")] == ["sleeper passing (0.6 m)"]
+
+
+def test_sweep_figure_lets_an_unexpected_error_through(monkeypatch):
+    import metro_exudyn.parts.track as track
+    from metro_exudyn.output.sweep_files import excitations
+
+    def broken(name):
+        raise RuntimeError("a bug, not a missing file")
+    monkeypatch.setattr(track, "load_track", broken)
+    with pytest.raises(RuntimeError, match="a bug"):
+        excitations([{"track": "slab60"}], "aar5")
