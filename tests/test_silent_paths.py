@@ -144,3 +144,27 @@ def test_sweep_figure_lets_an_unexpected_error_through(monkeypatch):
     monkeypatch.setattr(track, "load_track", broken)
     with pytest.raises(RuntimeError, match="a bug"):
         excitations([{"track": "slab60"}], "aar5")
+
+
+# --- found on the way: NaN that passed a check ------------------------------------------------------
+
+@pytest.mark.parametrize("rate", [math.nan, 0.0])
+def test_ride_output_rate_nan_or_zero_is_a_one_line_error(rate):
+    """Before: round(NaN) raised a bare ValueError, 0 a ZeroDivisionError (a traceback, not exit 2)."""
+    with pytest.raises(ModelError, match=r"^--output-rate: (nan|0) Hz not allowed \(allowed: > 0\)$"):
+        RideSettings(output_rate=rate).validate()
+
+
+def test_uncertainty_plausibility_rejects_a_nan_spring_set_load():
+    """A NaN load passed `abs(worst - preload) > tol` (False for NaN), wherever it stood among the four."""
+    from metro_exudyn.parts.vehicle import load_vehicle
+    from metro_exudyn.studies.uncertainty.space import plausibility_violations
+    v = load_vehicle()
+    modes = [{"name": "car-body bounce", "frequency_Hz": 1.0, "damping_ratio": 0.2},
+             {"name": "bogie bounce", "frequency_Hz": 8.0, "damping_ratio": 0.3},
+             {"name": "bogie pitch", "frequency_Hz": 12.0, "damping_ratio": 0.3}]
+    preload = v.spring_set.preload
+    assert plausibility_violations(v, SimpleNamespace(spring_set_load_N=[preload] * 4), modes) == []
+    for loads in ([math.nan] + [preload] * 3, [preload, math.nan, preload, preload]):
+        found = plausibility_violations(v, SimpleNamespace(spring_set_load_N=loads), modes)
+        assert found == [f"spring-set static load nan kN (allowed {preload / 1e3:g} kN +- 2 %)"]

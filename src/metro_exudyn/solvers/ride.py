@@ -94,6 +94,8 @@ class RideSettings:
         if self.spring_model not in ("chain", "helix") or (self.spring_model == "helix" and self.coupling != "fixed"):
             raise ModelError(f"--spring-model {self.spring_model} not allowed with coupling {self.coupling} "
                              "(allowed: chain; helix with fixed wheels)")
+        if not self.output_rate > 0:        # NaN too: round(NaN) below would raise a bare ValueError
+            raise ModelError(f"--output-rate: {self.output_rate:g} Hz not allowed (allowed: > 0)")
         ratio = 1.0 / (self.dt * self.output_rate)
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             raise ModelError(f"output rate {self.output_rate:g} Hz must divide 1/dt = {1 / self.dt:g} Hz")

@@ -267,8 +267,11 @@ def plausibility_violations(vehicle, static=None, modes=None) -> list[str]:
     out = []
     static = static_loads(vehicle) if static is None else static
     preload = vehicle.spring_set.preload
-    worst = max(static.spring_set_load_N, key=lambda x: abs(x - preload))
-    if abs(worst - preload) > SPRING_SET_LOAD_TOLERANCE * preload:
+    loads = [float(x) for x in static.spring_set_load_N]
+    # a NaN load first: max() over NaN keys would keep a finite one, and NaN > tol is False
+    not_finite = [x for x in loads if not math.isfinite(x)]
+    worst = not_finite[0] if not_finite else max(loads, key=lambda x: abs(x - preload))
+    if not abs(worst - preload) <= SPRING_SET_LOAD_TOLERANCE * preload:
         out.append(f"spring-set static load {worst / 1e3:.2f} kN (allowed {preload / 1e3:g} kN "
                    f"+- {100 * SPRING_SET_LOAD_TOLERANCE:g} %)")
     modes = vehicle_modes(vehicle, f_max=MODE_F_MAX_HZ) if modes is None else modes
@@ -278,7 +281,7 @@ def plausibility_violations(vehicle, static=None, modes=None) -> list[str]:
         s = vehicle.spring_set.spring(name)
         if s.paper.static_stiffness:
             err = static_stiffness(s) / s.paper.static_stiffness - 1.0
-            if abs(err) > EQ1_TOLERANCE:
+            if not abs(err) <= EQ1_TOLERANCE:      # NaN fails
                 out.append(f"{name} spring Eq. 1 stiffness {100 * err:+.1f} % from the paper's FE value "
                            f"(allowed +-{100 * EQ1_TOLERANCE:g} %)")
     return out
