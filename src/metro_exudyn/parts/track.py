@@ -39,10 +39,11 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
+from metro_exudyn.model import schema
 from metro_exudyn.model.config import ModelError, Table, read_toml, resolve_model_file
 
 DAMPING_MODELS = ("hysteretic", "viscous", "maxwell", "none")
-SUPPORT_TYPES = ("continuous", "discrete")
+SUPPORT_TYPES = schema.lookup("track", "modal.support").choices
 
 
 @dataclass(frozen=True)
@@ -100,8 +101,8 @@ class Track:
 # --- loading --------------------------------------------------------------------------------
 
 def _layer(t: Table) -> Layer:
-    layer = Layer(stiffness=t.quantity("stiffness", "N/m", gt=0),
-                  loss_factor=t.quantity("loss_factor", "1", ge=0, lt=1))
+    layer = Layer(stiffness=t.quantity("stiffness"),
+                  loss_factor=t.quantity("loss_factor"))
     t.done()
     return layer
 
@@ -109,35 +110,33 @@ def _layer(t: Table) -> Layer:
 def load_track(name_or_path: str | Path = "slab60") -> Track:
     """Read a track model (name under models/track/ or a TOML path); ModelError on bad input."""
     file = resolve_model_file(name_or_path, "track")
-    t = read_toml(file)
-    description = t.text("description", default="")
+    t = read_toml(file, "track")
+    description = t.text("description")
     r = t.table("rail")
     rail = Rail(
-        mass_per_length=r.quantity("mass_per_length", "kg/m", gt=0),
-        bending_stiffness=r.quantity("bending_stiffness", "N m^2", gt=0),
-        shear_stiffness=r.quantity("shear_stiffness", "N", gt=0),
-        rotary_inertia=r.quantity("rotary_inertia", "kg m", ge=0),
-        loss_factor=r.quantity("loss_factor", "1", ge=0, lt=1),
+        mass_per_length=r.quantity("mass_per_length"),
+        bending_stiffness=r.quantity("bending_stiffness"),
+        shear_stiffness=r.quantity("shear_stiffness"),
+        rotary_inertia=r.quantity("rotary_inertia"),
+        loss_factor=r.quantity("loss_factor"),
     )
     r.done()
     fastener = _layer(t.table("fastener"))
     s = t.table("sleeper")
-    spacing = s.quantity("spacing", "m", gt=0)
-    sleeper_mass = s.quantity("mass", "kg", gt=0, default=None)
+    spacing = s.quantity("spacing")
+    sleeper_mass = s.quantity("mass")
     s.done()
-    boot = t.table("boot", default=None)
+    boot = t.table("boot")
     boot = _layer(boot) if boot is not None else None
     if (boot is None) != (sleeper_mass is None):
         raise ModelError(f"{file}: sleeper.mass: a two-layer track needs both sleeper.mass and a [boot] "
                          f"table, a single-layer track neither")
     m = t.table("modal")
-    band = m.numbers("damping_fit_band", "Hz", gt=0, min_len=2, increasing=True)
-    if len(band) != 2:
-        raise m.fail("damping_fit_band", "expected exactly two values [f_low, f_high]")
+    band = m.numbers("damping_fit_band")
     modal = ModalSettings(
-        rail_length=m.quantity("rail_length", "m", gt=0),
-        cutoff_frequency=m.quantity("cutoff_frequency", "Hz", gt=0),
-        support=m.text("support", SUPPORT_TYPES),
+        rail_length=m.quantity("rail_length"),
+        cutoff_frequency=m.quantity("cutoff_frequency"),
+        support=m.text("support"),
         damping_band=(band[0], band[1]),
     )
     if modal.support == "discrete":
@@ -146,10 +145,10 @@ def load_track(name_or_path: str | Path = "slab60") -> Track:
         except ModelError as e:
             raise m.fail("rail_length", str(e)) from None
     m.done()
-    p = t.table("paper", default=None)
+    p = t.table("paper")
     p2 = None
     if p is not None:
-        p2 = p.quantity("p2_frequency", "Hz", gt=0, default=None)
+        p2 = p.quantity("p2_frequency")
         p.done()
     t.done()
     return Track(name=Path(file).stem, description=description, rail=rail, fastener=fastener,
