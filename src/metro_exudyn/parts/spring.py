@@ -280,38 +280,38 @@ def stress_at(layout: ChainLayout, segment_forces: np.ndarray, coils_from_bottom
 def _load_spring(t: Table, name: str) -> CoilSpring:
     ch = t.table("chain")
     chain = ChainParams(
-        n_masses=ch.quantity("n_masses", "1", ge=1, le=100, integer=True),
-        end_mass_ratio=ch.quantity("end_mass_ratio", "1", gt=0, le=20),
-        mass_ratio=ch.quantity("mass_ratio", "1", gt=0, le=5),
-        end_stiffness_ratio=ch.quantity("end_stiffness_ratio", "1", gt=0, le=1000, default=1.0),
+        n_masses=ch.quantity("n_masses"),
+        end_mass_ratio=ch.quantity("end_mass_ratio"),
+        mass_ratio=ch.quantity("mass_ratio"),
+        end_stiffness_ratio=ch.quantity("end_stiffness_ratio"),
     )
     ch.done()
     pt = t.table("paper")
     paper = PaperTargets(
-        static_stiffness=pt.quantity("static_stiffness", "N/m", gt=0),
-        modes_fixed_fixed=pt.numbers("modes_fixed_fixed", "Hz", gt=0, increasing=True),
-        modes_fixed_free=pt.numbers("modes_fixed_free", "Hz", gt=0, increasing=True),
+        static_stiffness=pt.quantity("static_stiffness"),
+        modes_fixed_fixed=pt.numbers("modes_fixed_fixed"),
+        modes_fixed_free=pt.numbers("modes_fixed_free"),
     )
     pt.done()
     helix = None
-    ht = t.table("helix", default=None)
+    ht = t.table("helix")
     if ht is not None:
-        helix = HelixData(free_length=ht.quantity("free_length", "m", gt=0),
-                          youngs_modulus=ht.quantity("youngs_modulus", "Pa", gt=0))
+        helix = HelixData(free_length=ht.quantity("free_length"),
+                          youngs_modulus=ht.quantity("youngs_modulus"))
         ht.done()
-    d = t.quantity("wire_diameter", "m", gt=0)
-    D = t.quantity("coil_diameter", "m", gt=0)
+    d = t.quantity("wire_diameter")
+    D = t.quantity("coil_diameter")
     if not d < D:
         raise t.fail("wire_diameter", f"wire diameter {d:g} m must be smaller than coil_diameter {D:g} m")
-    n = t.quantity("active_coils", "1", ge=1)
-    nt = t.quantity("total_coils", "1", ge=1)
+    n = t.quantity("active_coils")
+    nt = t.quantity("total_coils")
     if nt < n:
         raise t.fail("total_coils", f"total coils {nt:g} must be >= active_coils {n:g}")
     spring = CoilSpring(
         name=name, wire_diameter=d, coil_diameter=D, active_coils=n, total_coils=nt,
-        shear_modulus=t.quantity("shear_modulus", "Pa", gt=0),
-        density=t.quantity("density", "kg/m^3", gt=0),
-        loss_factor=t.quantity("loss_factor", "1", ge=0, lt=1),
+        shear_modulus=t.quantity("shear_modulus"),
+        density=t.quantity("density"),
+        loss_factor=t.quantity("loss_factor"),
         chain=chain, paper=paper, helix=helix,
     )
     t.done()
@@ -321,31 +321,31 @@ def _load_spring(t: Table, name: str) -> CoilSpring:
 def load_spring_set(path: str | Path = "primary_set") -> SpringSet:
     """Read a spring-set model (name under models/springs/ or a file path)."""
     file = resolve_model_file(path, "springs")
-    t = read_toml(file)
-    t.text("description", default="")
+    t = read_toml(file, "springs")
+    t.text("description")
     inner = _load_spring(t.table("inner"), "inner")
     outer = _load_spring(t.table("outer"), "outer")
     p = t.table("pad")
-    D1 = p.quantity("outer_diameter", "m", gt=0)
-    D2 = p.quantity("inner_diameter", "m", ge=0)
+    D1 = p.quantity("outer_diameter")
+    D2 = p.quantity("inner_diameter")
     if not D2 < D1:
         raise p.fail("inner_diameter", f"inner diameter {D2:g} m must be smaller than outer_diameter {D1:g} m")
     pad = RubberPad(
         outer_diameter=D1, inner_diameter=D2,
-        height=p.quantity("height", "m", gt=0),
-        youngs_modulus=p.quantity("youngs_modulus", "Pa", gt=0),
-        loss_factor=p.quantity("loss_factor", "1", ge=0, lt=1),
-        paper_stiffness=p.quantity("paper_stiffness", "N/m", gt=0),
+        height=p.quantity("height"),
+        youngs_modulus=p.quantity("youngs_modulus"),
+        loss_factor=p.quantity("loss_factor"),
+        paper_stiffness=p.quantity("paper_stiffness"),
     )
     p.done()
     s = t.table("set")
     ss = SpringSet(
         inner=inner, outer=outer, pad=pad,
-        seat_mass=s.quantity("seat_mass", "kg", gt=0),
-        preload=s.quantity("preload", "N", gt=0),
-        paper_set_stiffness=s.quantity("paper_set_stiffness", "N/m", gt=0),
-        paper_set_with_pad_stiffness=s.quantity("paper_set_with_pad_stiffness", "N/m", gt=0),
-        viscous_reference_frequency=s.quantity("viscous_reference_frequency", "Hz", gt=0, le=1e4),
+        seat_mass=s.quantity("seat_mass"),
+        preload=s.quantity("preload"),
+        paper_set_stiffness=s.quantity("paper_set_stiffness"),
+        paper_set_with_pad_stiffness=s.quantity("paper_set_with_pad_stiffness"),
+        viscous_reference_frequency=s.quantity("viscous_reference_frequency"),
         source=str(file),
     )
     s.done()
