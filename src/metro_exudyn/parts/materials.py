@@ -26,9 +26,10 @@ from statistics import NormalDist
 
 import numpy as np
 
+from metro_exudyn.model import schema
 from metro_exudyn.model.config import ModelError, read_toml, resolve_model_file
 
-BELOW_KNEE = ("haibach", "cutoff", "single_slope")
+BELOW_KNEE = schema.lookup("materials", "sn_curve.below_knee").choices
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,7 @@ class SNCurve:
     exponent: float                 # m (N ~ tau_a^-m above the knee)
     tensile_strength_Pa: float      # R_m
     ultimate_shear_ratio: float     # tau_u / R_m
-    below_knee: str = "single_slope"
+    below_knee: str = schema.lookup("materials", "sn_curve.below_knee").default
     strength_scatter_range: float = 1.0     # T_S = S_10 / S_90 (1: no scatter, a median curve)
     survival_probability: float = 0.5       # P_s of this curve (0.5: the median curve)
     design_survival_probability: float = 0.5  # P_s the file asks designs to be assessed at
@@ -152,26 +153,26 @@ class SNCurve:
 def load_sn_curve(path: str | Path = "spring_steel", below_knee: str | None = None) -> SNCurve:
     """Read an S-N curve (name under models/materials/ or a .toml path); ``below_knee`` overrides."""
     file = resolve_model_file(path, "materials")
-    t = read_toml(file)
-    description = t.text("description", default="")
+    t = read_toml(file, "materials")
+    description = t.text("description")
     st = t.table("strength")
-    r_m = st.quantity("tensile_strength", "Pa", gt=0)
-    ratio = st.quantity("ultimate_shear_ratio", "1", gt=0, le=1)
+    r_m = st.quantity("tensile_strength")
+    ratio = st.quantity("ultimate_shear_ratio")
     st.done()
     sn = t.table("sn_curve")
-    n_k = sn.quantity("knee_cycles", "1", gt=0)
-    tau_k = sn.quantity("knee_amplitude", "Pa", gt=0)
+    n_k = sn.quantity("knee_cycles")
+    tau_k = sn.quantity("knee_amplitude")
     if not tau_k < ratio * r_m:
         raise sn.fail("knee_amplitude", f"value {tau_k:g} Pa must be below the torsional ultimate "
                                         f"strength {ratio * r_m:g} Pa (allowed: > 0 and < tau_u)")
-    m = sn.quantity("exponent", "1", gt=0)
-    treatment = sn.text("below_knee", choices=BELOW_KNEE, default=SNCurve.below_knee)
+    m = sn.quantity("exponent")
+    treatment = sn.text("below_knee")
     sn.done()
     scatter_range, design_ps = 1.0, 0.5
-    sc = t.table("scatter", default=None)
+    sc = t.table("scatter")
     if sc is not None:   # optional: a file without it is a median curve without scatter
-        scatter_range = sc.quantity("strength_scatter_range", "1", ge=1)
-        design_ps = sc.quantity("survival_probability", "1", gt=0, lt=1)
+        scatter_range = sc.quantity("strength_scatter_range")
+        design_ps = sc.quantity("survival_probability")
         sc.done()
     t.done()
     if below_knee is not None:
