@@ -204,14 +204,12 @@ def _cached_fit(loss_factor: float, band: tuple, n_branches: int, storage_weight
 def load_maxwell_settings(name_or_path: str | Path = "maxwell") -> MaxwellSettings:
     """Read the element's parameters (name under models/damping/ or a TOML path)."""
     file = resolve_model_file(name_or_path, "damping")
-    t = read_toml(file)
-    t.text("description", default="")
-    n = t.quantity("n_branches", "1", ge=1, le=12, integer=True)
-    band = t.numbers("fit_band", "Hz", gt=0, min_len=2, increasing=True)
-    if len(band) != 2:
-        raise t.fail("fit_band", "expected exactly two values [f_low, f_high]")
-    cutoff = t.quantity("track_mode_cutoff", "Hz", gt=0)
-    weight = t.quantity("storage_weight", "1", gt=0, le=10)
+    t = read_toml(file, "damping")
+    t.text("description")
+    n = t.quantity("n_branches")
+    band = t.numbers("fit_band")
+    cutoff = t.quantity("track_mode_cutoff")
+    weight = t.quantity("storage_weight")
     t.done()
     return MaxwellSettings(int(n), (band[0], band[1]), cutoff, weight, str(file), tuple(sorted(t.provenance.items())))
 
