@@ -14,9 +14,7 @@ import numpy as np
 from metro_exudyn.model.config import ModelError, read_toml, resolve_model_file
 from metro_exudyn.parts.roughness.psd import (
     DEFAULT_F_MAX_HZ,
-    LEVEL_UNIT,
     POINTS_PER_WAVELENGTH,
-    REALISATIONS,
     AarPsd,
     BandPsd,
     RoughnessSpec,
@@ -34,19 +32,19 @@ def load_roughness(name_or_path: str | Path) -> RoughnessSpec:
 
 
 def _load_toml(path: Path, allow_background: bool = True) -> RoughnessSpec:
-    t = read_toml(path)
+    t = read_toml(path, "roughness")
     description = t.text("description")
-    kind = t.text("kind", choices=("aar", "third_octave"))
+    kind = t.text("kind")
     aar = bands = recon = None
     if kind == "aar":
         a = t.table("aar")
-        aar = AarPsd(track_class=a.quantity("track_class", "1", ge=1, le=6, integer=True),
-                     k=a.quantity("k", "1", gt=0),
-                     a_v=a.quantity("A_v", "m^2*rad/m", gt=0),
-                     omega_c=a.quantity("Omega_c", "rad/m", gt=0))
+        aar = AarPsd(track_class=a.quantity("track_class"),
+                     k=a.quantity("k"),
+                     a_v=a.quantity("A_v"),
+                     omega_c=a.quantity("Omega_c"))
         a.done()
     else:
-        bg = t.text("background") if t.has("background") else None
+        bg = t.text("background")
         if bg is not None:
             if not allow_background:
                 raise t.fail("background", "a background model cannot itself have a background")
@@ -56,8 +54,8 @@ def _load_toml(path: Path, allow_background: bool = True) -> RoughnessSpec:
             aar = back.aar
             t.provenance.update({f"background.{k}": v for k, v in back.provenance.items()})
         b = t.table("bands")
-        lam = b.numbers("wavelength", "m", gt=0)
-        lev = b.numbers("level", LEVEL_UNIT)
+        lam = b.numbers("wavelength")
+        lev = b.numbers("level")
         if len(lam) != len(lev):
             raise b.fail("level", f"{len(lev)} levels for {len(lam)} wavelengths (allowed: equal counts)")
         bad = _third_octave_spacing_error(lam)
@@ -67,9 +65,9 @@ def _load_toml(path: Path, allow_background: bool = True) -> RoughnessSpec:
         bands = BandPsd.from_levels(lam, lev)
         if t.has("reconstruction"):
             r = t.table("reconstruction")
-            recon = {"speed_m_s": r.quantity("speed", "m/s", gt=0),
-                     "total_over_background_dB": r.numbers("total_over_background", "dB", gt=0),
-                     "level_shift_dB": r.quantity("level_shift", "dB", default=0.0),
+            recon = {"speed_m_s": r.quantity("speed"),
+                     "total_over_background_dB": r.numbers("total_over_background"),
+                     "level_shift_dB": r.quantity("level_shift"),
                      "method": r.text("method")}
             if len(recon["total_over_background_dB"]) != len(lam):
                 raise r.fail("total_over_background", f"needs {len(lam)} values, one per band")
@@ -77,11 +75,11 @@ def _load_toml(path: Path, allow_background: bool = True) -> RoughnessSpec:
     realisation, coherence = "random_phase", None
     if t.has("realisation"):
         r = t.table("realisation")
-        realisation = r.text("kind", choices=REALISATIONS)
+        realisation = r.text("kind")
         if realisation == "near_periodic":
             if bands is None:
                 raise r.fail("kind", "near_periodic needs 1/3-octave bands (allowed for kind = \"third_octave\")")
-            coherence = r.quantity("coherence_length", "m", gt=0)
+            coherence = r.quantity("coherence_length")
         r.done()
     t.done()
     return RoughnessSpec(name=path.stem, description=description, source=str(path), aar=aar,

@@ -20,14 +20,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from metro_exudyn.model import schema
 from metro_exudyn.model.bands import BAND_HALF_WIDTH, ROUGHNESS_REF_M, from_dB
 from metro_exudyn.model.config import ModelError
 
 DEFAULT_F_MIN_HZ = 2.0      # below the bogie modes that matter for the springs; the car body's ~1 Hz is left out
 DEFAULT_F_MAX_HZ = 250.0    # bands up to the 200 Hz centre in full (upper edge 224 Hz); spring modes < 200 Hz
 POINTS_PER_WAVELENGTH = 10  # grid spacing dx <= lambda_min / 10 (linear interpolation: <= 0.3 dB loss)
-LEVEL_UNIT = "dB re 1e-6 m"
-REALISATIONS = ("random_phase", "near_periodic")
+LEVEL_UNIT = schema.lookup("roughness", "bands.level").unit
+REALISATIONS = schema.lookup("roughness", "realisation.kind").choices
 
 
 def _g(omega: np.ndarray, omega_c: float) -> np.ndarray:
