@@ -25,9 +25,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from metro_exudyn.model.config import ModelError, Table, read_toml, resolve_model_file
-from metro_exudyn.model.units import KMH
 
-SPEED_MAX_M_S = 400.0 * KMH        # as the sweep's speed axis
 SUM_TOLERANCE = 1e-6               # shares and speed fractions must sum to 1 within this
 
 
@@ -178,15 +176,13 @@ def _speeds(t: Table, name: str) -> tuple:
     if t.has("speed") and t.has("speed_profile"):
         raise t.fail("speed_profile", "give either speed or speed_profile, not both")
     if t.has("speed"):
-        return (SpeedStep(t.quantity("speed", "m/s", gt=0, le=SPEED_MAX_M_S), 1.0),)
+        return (SpeedStep(t.quantity("speed"), 1.0),)
     if not t.has("speed_profile"):
-        raise t.fail("speed", "missing key (give speed or speed_profile)")
+        raise t.fail("speed", "missing key (allowed: speed or a [speed_profile] table)")
     sp = t.table("speed_profile")
-    speeds = sp.numbers("speeds", "m/s", gt=0)
-    fractions = sp.numbers("fractions", "1", gt=0)
+    speeds = sp.numbers("speeds")
+    fractions = sp.numbers("fractions")
     sp.done()
-    if any(v > SPEED_MAX_M_S for v in speeds):
-        raise sp.fail("speeds", f"value {max(speeds):g} m/s out of range (allowed: > 0 and <= {SPEED_MAX_M_S:g})")
     if len(speeds) != len(fractions):
         raise sp.fail("fractions", f"{len(fractions)} fractions for {len(speeds)} speeds (allowed: one per speed)")
     if len(set(speeds)) != len(speeds):
@@ -197,16 +193,16 @@ def _speeds(t: Table, name: str) -> tuple:
 
 
 def _section(t: Table, name: str, base: Path) -> Section:
-    desc = t.text("description", default="")
-    length = t.quantity("length", "m", gt=0)
+    desc = t.text("description")
+    length = t.quantity("length")
     track = _model_ref(t, "track", "track", base)
     speeds = _speeds(t, name)
     rough = _model_ref(t, "roughness", "roughness", base)
     corr, extent = None, 0.0
-    c = t.table("corrugation", default=None)
+    c = t.table("corrugation")
     if c is not None:
         corr = _model_ref(c, "roughness", "roughness", base)
-        extent = c.quantity("extent", "m", ge=0)
+        extent = c.quantity("extent")
         c.done()
     t.done()
     s = Section(name, desc, length, track, speeds, rough, corr, extent)
@@ -247,21 +243,20 @@ def load_duty(path: str | Path = "example_line") -> DutyCycle:
         longer than its section, unknown keys).
     """
     file = resolve_model_file(path, "duty")
-    t = read_toml(file)
-    description = t.text("description", default="")
-    vehicle = t.text("vehicle", default="metro_b")
+    t = read_toml(file, "duty")
+    description = t.text("description")
+    vehicle = t.text("vehicle")
     try:
         resolve_model_file(vehicle, "vehicle")
     except ModelError as e:
         raise t.fail("vehicle", str(e)) from None
     tr = t.table("traffic")
-    annual = tr.quantity("annual_distance", "m", gt=0)
+    annual = tr.quantity("annual_distance")
     tr.done()
     sections = tuple(_section(st, name, file.parent) for name, st in _named_tables(t, "sections"))
     cases = []
     for name, lt in _named_tables(t, "load_cases"):
-        cases.append(LoadCase(name, lt.text("description", default=""), lt.quantity("payload", "kg", ge=0),
-                              lt.quantity("share", "1", ge=0, le=1)))
+        cases.append(LoadCase(name, lt.text("description"), lt.quantity("payload"), lt.quantity("share")))
         lt.done()
     total = sum(c.share for c in cases)
     if abs(total - 1.0) > SUM_TOLERANCE or not math.isfinite(total):
