@@ -60,8 +60,18 @@ def test_inputs_and_fitted_rows_within_tolerance(study):
         assert q in held_out
 
 
-def test_predicted_tolerances_come_from_the_papers_precision():
-    from metro_exudyn.studies.paper import FIGURE_FREQUENCY_HZ, FIGURE_RATIO_REL, STATED_GAIN_DB
-    # set once: +-3 Hz ('around N Hz', 58 and 61 Hz called coincident), +-25 % (two readings off a
-    # log axis), +-3 dB ('approximately 10 times')
-    assert (FIGURE_FREQUENCY_HZ, FIGURE_RATIO_REL, STATED_GAIN_DB) == (3.0, 0.25, 3.0)
+def test_predicted_tolerances_come_from_the_papers_statements(study):
+    """Each predicted row's window is centred on what the paper states, not on our result: it
+    brackets the paper's number, or is the range the paper states, and it says why."""
+    rows = json.loads((study / "summary.json").read_text())["rows"]
+    judged = [r for r in rows if r["kind"] == "predicted" and r["tolerance"] is not None]
+    assert len(judged) >= 10
+    for r in judged:
+        lo, hi = r["tolerance"]
+        assert r["tolerance_reason"], r["quantity"]
+        if isinstance(r["paper"], str) and r["paper"].startswith(">"):    # a stated order, '> 1': open above
+            assert (lo, hi) == (float(r["paper"][1:]), None), r
+        elif isinstance(r["paper"], str):                                 # a stated range, '1.0-1.6' coils
+            assert [lo, hi] == [float(x) for x in r["paper"].split("-")], r
+        else:
+            assert lo < r["paper"] < hi, r
