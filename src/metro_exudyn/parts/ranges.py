@@ -21,9 +21,12 @@ from dataclasses import dataclass, fields, is_dataclass
 from pathlib import Path
 from typing import Mapping
 
+from metro_exudyn.model import schema
 from metro_exudyn.model.config import PROVENANCE_KINDS, ModelError, read_toml, resolve_model_file
 
-_ENTRY_KEYS = ("low", "high", "unit", "reason")
+#: the keys of one entry, as declared in the schema (uncertainty.*.low, ...)
+_ENTRY = {k.path.rpartition(".")[2]: k for k in schema.keys_of("uncertainty", "*")}
+_ENTRY_KEYS = tuple(_ENTRY)
 
 
 @dataclass(frozen=True)
@@ -98,35 +101,37 @@ def load_ranges(path: str | Path = "ranges", units: Mapping[str, str] | None = N
     RangeSet
     """
     file = resolve_model_file(path, "uncertainty")
-    t = read_toml(file)
+    t = read_toml(file, "uncertainty")
     out = []
     for key in list(t.data):
         raw = t.data[key]
         where = f"{file}: [\"{key}\"]"
         if not isinstance(raw, dict):
-            raise ModelError(f"{where}: expected a table {{low, high, unit, reason}}, got {type(raw).__name__}")
+            raise ModelError(f"{where}: expected a table {{low, high, unit, reason}}, got {type(raw).__name__} "
+                             f"(allowed: a table with {', '.join(_ENTRY_KEYS)})")
         extra = sorted(set(raw) - set(_ENTRY_KEYS))
         if extra:
             raise ModelError(f"{where}.{extra[0]}: unknown key (allowed: {', '.join(_ENTRY_KEYS)})")
         for k in _ENTRY_KEYS:
             if k not in raw:
-                raise ModelError(f"{where}.{k}: missing key")
+                raise ModelError(f"{where}.{k}: missing key (allowed: {_ENTRY[k].allowed_text()})")
         if units is not None and key not in units:
             raise ModelError(f"{where}: unknown model path (allowed: the sweep's dotted paths, e.g. "
                              f"vehicle.wheelset_mass, spring.inner.coil_diameter, track.rail.shear_stiffness)")
         lo, hi = raw["low"], raw["high"]
         for name, v in (("low", lo), ("high", hi)):
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ModelError(f"{where}.{name}: must be a finite number, got {v!r}")
+                raise ModelError(f"{where}.{name}: must be a finite number (allowed: {_ENTRY[name].allowed_text()}, "
+                                 f"low < high), got {v!r}")
         if not lo < hi:
             raise ModelError(f"{where}: low {lo:g} >= high {hi:g} (allowed: low < high)")
         unit = raw["unit"]
         if units is not None and unit != units[key]:
-            raise ModelError(f"{where}.unit: must be \"{units[key]}\" (SI, as the model path), got \"{unit}\"")
+            raise ModelError(f"{where}.unit: must be \"{units[key]}\" (allowed: the SI unit of the model path), got {unit!r}")
         reason = raw["reason"]
         if not isinstance(reason, str) or reason.split(":")[0].strip() not in PROVENANCE_KINDS:
             raise ModelError(f"{where}.reason: must start with one of {', '.join(PROVENANCE_KINDS)} "
-                             f"and say why (with its source)")
+                             f"and say why (allowed: {_ENTRY['reason'].allowed_text()} with its source)")
         r = ParameterRange(key, float(lo), float(hi), unit, reason)
         if targets is not None and key in targets:
             if not r.contains(targets[key]):
