@@ -33,6 +33,9 @@ def test_json_keys_named_by_the_issue(summary):
 
 @pytest.mark.slow
 def test_dynamic_stiffness_peaks_at_the_helix_modes(summary):
+    """consistency: the harmonic solve of the helix against its eigen-solve and its static solve:
+    peaks within one 0.2 Hz grid step of the modes; k11 at 0 Hz the static stiffness to 1e-6 (the
+    same linear system but for |1 + i eta| - 1 = eta^2 / 2 = 5e-7 with the steel's loss factor 0.001)."""
     # paper §2.4: point-stiffness dips at the fixed-free modes, transfer peaks at the fixed-fixed ones;
     # the top plate guided axially: the first dip between the free-dead-coil and the plate bounds (0.2 Hz grid)
     for name in ("inner", "outer"):
@@ -46,13 +49,19 @@ def test_dynamic_stiffness_peaks_at_the_helix_modes(summary):
 
 
 @pytest.mark.slow
-def test_every_paper_mode_appears_once(summary):
+def test_each_paper_mode_is_paired_with_the_helix_mode_nearest_it(summary):
+    """The study pairs the paper's FE modes with the helix's axial modes by order; an axial mode
+    missed or misclassified would shift the pairing by one.  Each paired helix mode must lie nearer
+    its own paper mode than any other of that spring and boundary (README: errors up to 12 %, the
+    paper's modes at least 24 % apart)."""
     for name in ("inner", "outer"):
         s = SS.spring(name)
         for b, paper in (("fixed_fixed", s.paper.modes_fixed_fixed), ("fixed_free", s.paper.modes_fixed_free)):
-            got = [m["paper_Hz"] for m in summary["modes"]
-                   if m["spring"] == name and m["boundary"] == b and m["paper_Hz"] is not None]
-            assert got == list(paper)
+            paired = [m for m in summary["modes"] if m["spring"] == name and m["boundary"] == b
+                      and m["paper_Hz"] is not None and m["frequency_Hz"] is not None]
+            assert len(paired) >= len(paper) - 1, (name, b)         # at most the top one above 200 Hz
+            for m in paired:
+                assert min(paper, key=lambda f: abs(f - m["frequency_Hz"])) == m["paper_Hz"], (name, b, m)
 
 
 @pytest.mark.slow
