@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from metro_exudyn.model import schema
 from metro_exudyn.model.config import ModelError, read_toml, resolve_model_file
 from metro_exudyn.parts.roughness.psd import (
     DEFAULT_F_MAX_HZ,
@@ -106,8 +107,11 @@ def _third_octave_spacing_error(lam) -> str | None:
 
 
 
-def _read_csv(path: Path, columns: tuple[str, str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Two numeric columns by name; '#' lines and blank lines skipped. Returns values and line numbers."""
+def _read_csv(path: Path, kind: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The two numeric columns of a CSV kind of the schema (spectrum_csv, profile_csv), each checked
+    against its declared range; '#' lines and blank lines skipped. Returns values and line numbers."""
+    declared = {k.path.rpartition(".")[2]: k for k in schema.SCHEMA[kind]}
+    columns = tuple(declared)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -132,11 +136,14 @@ def _read_csv(path: Path, columns: tuple[str, str]) -> tuple[np.ndarray, np.ndar
             try:
                 v = float(cell)
             except ValueError:
-                raise ModelError(f"{path}: line {line}, {col}: '{cell.strip()}' is not a number") from None
+                raise ModelError(f"{path}: line {line}, {col}: '{cell.strip()}' is not a number "
+                                 f"(allowed: {declared[col].allowed_text()})") from None
             if math.isnan(v):
                 raise ModelError(f"{path}: line {line}, {col}: NaN not allowed (allowed: finite numbers)")
             if math.isinf(v):
                 raise ModelError(f"{path}: line {line}, {col}: infinite value not allowed (allowed: finite numbers)")
+            if not declared[col].contains(v):
+                raise ModelError(f"{path}: line {line}, {col}: {v:g} out of range (allowed: {declared[col].range_text()})")
             pair.append(v)
         vals.append(pair)
         lines.append(line)
@@ -150,10 +157,7 @@ def load_spectrum_csv(path: str | Path, background: str | None = None) -> Roughn
     """A measured 1/3-octave roughness spectrum (wavelength_m, level_dB_re_1um), optionally on an
     AAR background given by name (aar1..aar6)."""
     p = Path(path)
-    lam, lev, lines = _read_csv(p, ("wavelength_m", "level_dB_re_1um"))
-    for x, ln in zip(lam, lines):
-        if not x > 0:
-            raise ModelError(f"{p}: line {ln}, wavelength_m: {x:g} out of range (allowed: > 0)")
+    lam, lev, lines = _read_csv(p, "spectrum_csv")
     direction = np.sign(lam[1] - lam[0]) if lam.size > 1 else 1.0
     for i in range(lam.size - 1):
         if direction == 0 or np.sign(lam[i + 1] - lam[i]) != direction:
@@ -176,7 +180,7 @@ def load_profile_csv(path: str | Path, speed_m_s: float | None = None,
     """A measured profile (x_m, z_m): x strictly increasing, finite values, and (if a speed is
     given) spacing <= v / (10 f_max) so that the highest frequency of interest is resolved."""
     p = Path(path)
-    x, z, lines = _read_csv(p, ("x_m", "z_m"))
+    x, z, lines = _read_csv(p, "profile_csv")
     if x.size < 2:
         raise ModelError(f"{p}: {x.size} data row (allowed: at least 2)")
     dx = np.diff(x)
@@ -200,8 +204,8 @@ def load_profile_csv(path: str | Path, speed_m_s: float | None = None,
     return RoughnessProfile(x, z, periodic=False, source=str(p))
 
 
-PROFILE_COLUMNS = ("x_m", "z_m")
-SPECTRUM_COLUMNS = ("wavelength_m", "level_dB_re_1um")
+PROFILE_COLUMNS = tuple(k.path.rpartition(".")[2] for k in schema.SCHEMA["profile_csv"])
+SPECTRUM_COLUMNS = tuple(k.path.rpartition(".")[2] for k in schema.SCHEMA["spectrum_csv"])
 CSV_FORMATS = (f"{','.join(PROFILE_COLUMNS)} for a measured profile or {','.join(SPECTRUM_COLUMNS)} "
                "for a 1/3-octave spectrum (models/roughness/README.md)")
 
