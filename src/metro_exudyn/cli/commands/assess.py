@@ -3,9 +3,8 @@ annual mileage) from the damage of every distinct condition, run once each throu
 engine (resumable), in the time or the frequency domain (:mod:`metro_exudyn.studies.service_life`)."""
 from __future__ import annotations
 
+from metro_exudyn.api.settings import DOMAINS, EXECUTORS, SWEEP_DAMPING_MODELS, RideSettings, SweepSettings
 from metro_exudyn.api.study_runs import run_assess_study
-from metro_exudyn.solvers.ride import RideSettings
-from metro_exudyn.studies.sweep import DAMPING, DOMAINS, EXECUTORS, SweepSettings
 
 DEFAULT_SEEDS = 3
 QUICK_DURATION_S = 12.0       # --quick: 10 s analysed per ride (rainflow scatter about -40/+45 % at 16 s)
@@ -27,7 +26,7 @@ def add_arguments(parser):
     parser.add_argument("--quick", action="store_true",
                         help=f"time domain: {QUICK_DURATION_S:g} s rides instead of {RideSettings.duration:g} s")
     parser.add_argument("--duration", type=float, default=None, help="time domain: simulated time per ride [s]")
-    parser.add_argument("--damping", default=None, choices=DAMPING,
+    parser.add_argument("--damping", default=None, choices=SWEEP_DAMPING_MODELS,
                         help="frequency domain: hysteretic (paper, default) or viscous (as the time domain integrates)")
 
 

@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import sys
 
+from metro_exudyn.api.frequency_domain import CHECK_BAND_HZ, PAPER_TRACK_RATIOS, CompareSettings, compare_domains
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.model.units import KMH
 from metro_exudyn.output.compare_files import write_outputs
 from metro_exudyn.output.files import check_out_dir, write_run_dir
 from metro_exudyn.output.headers import named_model
-from metro_exudyn.studies.compare import CHECK_BAND_HZ, PAPER_TRACK_RATIOS, CompareSettings, compare
 
 DEFAULTS = CompareSettings()
 
@@ -153,7 +153,7 @@ def run(args):
     out = check_out_dir(args.out, args.force)
     settings = settings_from_args(args)
     try:
-        cmp = compare(settings, _progress(args.no_progress or args.json))
+        cmp = compare_domains(settings, _progress(args.no_progress or args.json))
     except RuntimeError as e:
         raise ModelError(str(e)) from None
     s = cmp.summary

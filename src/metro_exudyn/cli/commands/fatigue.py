@@ -5,26 +5,29 @@ from __future__ import annotations
 
 import math
 
-from metro_exudyn.analysis import fatigue as fa
-from metro_exudyn.analysis import ride_fatigue as rfat
+from metro_exudyn.api.fatigue_analysis import (
+    ANNUAL_KM_DEFAULT,
+    MEAN_STRESS,
+    RESIDUE,
+    SCATTER_TOTAL_S,
+    RideStress,
+    analyse,
+    check_options,
+    fatigue_inputs,
+    full_summary,
+    json_summary,
+    load_run_dir,
+    load_sn_curve,
+    ride_stress,
+)
+from metro_exudyn.api.overrides import model_file_path, models_with_overrides, parse_overrides
+from metro_exudyn.api.settings import RideSettings
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import ModelError, warn
 from metro_exudyn.model.units import KMH
 from metro_exudyn.output.fatigue_files import write_outputs
 from metro_exudyn.output.files import check_out_dir, staged_dir
 from metro_exudyn.output.headers import analysed, ride_case, stress_case_title
-from metro_exudyn.parts.materials import load_sn_curve
-from metro_exudyn.studies.fatigue_study import (
-    SCATTER_TOTAL_S,
-    analyse,
-    check_options,
-    fatigue_inputs,
-    full_summary,
-    json_summary,
-    ride_stress,
-)
-from metro_exudyn.studies.overrides import models_with_overrides, parse_overrides
-from metro_exudyn.studies.sweep.grid import file_path
 
 RIDE_OPTIONS = ("track", "roughness", "vehicle", "speed", "duration", "seed", "dt", "set")
 
@@ -44,20 +47,19 @@ def add_arguments(parser):
                       help="override one model value (repeatable), as 'metro-exudyn ride --set'")
     parser.add_argument("--sn-curve", default="spring_steel", metavar="NAME|FILE",
                         help="S-N curve under models/materials/ or a .toml file (default spring_steel)")
-    parser.add_argument("--residue", default="half", choices=fa.RESIDUE,
+    parser.add_argument("--residue", default="half", choices=RESIDUE,
                         help="rainflow residue: half cycles (ASTM, default), repeat (history repeats), discard")
-    parser.add_argument("--mean-stress", default="static", choices=fa.MEAN_STRESS,
+    parser.add_argument("--mean-stress", default="static", choices=MEAN_STRESS,
                         help="Goodman mean of the spectral methods: the ride's static solution (default) "
                              "or the history mean")
-    parser.add_argument("--annual-km", type=float, default=fa.ANNUAL_KM_DEFAULT,
-                        help=f"annual mileage for the life in years [km] (default {fa.ANNUAL_KM_DEFAULT:g})")
+    parser.add_argument("--annual-km", type=float, default=ANNUAL_KM_DEFAULT,
+                        help=f"annual mileage for the life in years [km] (default {ANNUAL_KM_DEFAULT:g})")
     parser.add_argument("--scatter-records", type=int, default=200, metavar="N",
                         help="Gaussian records per location of the critical axle box for the record-length "
                              f"check (at most {SCATTER_TOTAL_S:g} s of records in all, at least 20; 0: skip)")
 
 
 def _ride(args):
-    from metro_exudyn.solvers.ride import RideSettings
     d = RideSettings()
     settings = RideSettings(speed=d.speed if args.speed is None else args.speed * KMH,
                             duration=d.duration if args.duration is None else args.duration,
@@ -69,7 +71,7 @@ def _ride(args):
         vehicle, track = models_with_overrides(vehicle, track, overrides)
     rs, ride_inputs = ride_stress(track, roughness, vehicle, settings)
     if overrides:
-        ride_inputs["overrides"] = {file_path(k): v for k, v in overrides}
+        ride_inputs["overrides"] = {model_file_path(k): v for k, v in overrides}
     return rs, ride_inputs
 
 
@@ -86,7 +88,7 @@ def _g(v: float) -> str:
     return "inf" if v == math.inf else f"{v:.3g}"
 
 
-def text_summary(a: dict, rs: rfat.RideStress, sn, annual_km: float, files: dict | None, out,
+def text_summary(a: dict, rs: RideStress, sn, annual_km: float, files: dict | None, out,
                  header: str | None = None) -> str:
     header = header or stress_case_title(rs)
     s = sn.summary()
@@ -147,7 +149,7 @@ def run(args):
     _check(args)
     sn = load_sn_curve(args.sn_curve)          # bad curve: fails before any work
     if args.from_dir is not None:
-        rs, ride_summary = rfat.load_run_dir(args.from_dir)
+        rs, ride_summary = load_run_dir(args.from_dir)
         ride_inputs = {**ride_summary["inputs"], "run_dir": str(args.from_dir)}
     else:
         rs, ride_inputs = _ride(args)

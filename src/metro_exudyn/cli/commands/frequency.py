@@ -5,15 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from metro_exudyn.api.frequency_domain import DAMPING_MODELS, PAPER_TRACK_RATIOS, TRACK_MODELS, compute_frequency_model
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.model.units import KMH
 from metro_exudyn.output.files import check_out_dir, write_run_dir
 from metro_exudyn.output.frequency_files import write_outputs
 from metro_exudyn.output.headers import model_file, named_model
-from metro_exudyn.solvers.frequency import DAMPING_MODELS, TRACK_MODELS
-from metro_exudyn.studies.compare import PAPER_TRACK_RATIOS
-from metro_exudyn.studies.frequency_study import compute
 
 
 def add_arguments(parser):
@@ -79,7 +77,7 @@ def run(args):
     if not args.speed > 0:
         raise ModelError(f"--speed: {args.speed:g} km/h not allowed (allowed: > 0)")
     tracks = _tracks(args.track)
-    out = compute(tracks, args.roughness, args.vehicle, args.speed * KMH, args.damping, args.track_model)
+    out = compute_frequency_model(tracks, args.roughness, args.vehicle, args.speed * KMH, args.damping, args.track_model)
     s = out["summary"]
     if out_dir is not None:
         write_run_dir(out_dir, args.force, s, lambda d: write_outputs(d, out))

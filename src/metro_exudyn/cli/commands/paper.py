@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import sys
 
+from metro_exudyn.api.paper_study import PaperStudySettings, count_rows, run_paper_study
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.output.files import check_out_dir
 from metro_exudyn.output.paper_files import write_outputs
-from metro_exudyn.studies.paper import StudySettings, run_study
 
 
 def add_arguments(parser):
@@ -16,7 +16,6 @@ def add_arguments(parser):
 
 
 def _text(rows) -> str:
-    from metro_exudyn.studies.paper import count_rows
     lines = [f"{'quantity':70s} {'kind':9s} {'paper':>9s} {'time':>10s} {'frequency':>10s} {'unit':6s} "
              f"{'error t / f':>17s} within"]
     for r in rows:
@@ -35,10 +34,9 @@ def run(args):
     out = check_out_dir(args.out, args.force)
     if not 1 <= args.workers <= 64:
         raise ModelError(f"--workers: {args.workers} not allowed (allowed: 1..64)")
-    settings = StudySettings(quick=args.quick, workers=args.workers)
+    settings = PaperStudySettings(quick=args.quick, workers=args.workers)
     progress = None if args.json else (lambda msg: print(f"paper: {msg}", file=sys.stderr))
-    st = run_study(settings, progress)
-    from metro_exudyn.studies.paper import count_rows
+    st = run_paper_study(settings, progress)
     summary = {"rows": st.rows, "counts": count_rows(st.rows), "timings_s": st.timings, "quick": settings.quick}
     if out is not None:
         files = write_outputs(out, args.force, st, summary)

@@ -6,18 +6,15 @@ import sys
 
 import numpy as np
 
-from metro_exudyn.analysis.trust import psd_bin_interval_dB, ride_warnings
+from metro_exudyn.api.overrides import model_file_path, models_with_overrides, overrides_text, parse_overrides
+from metro_exudyn.api.ride_analysis import psd_bin_interval_dB, ride_warnings, simulate_ride, summarise_ride
+from metro_exudyn.api.settings import SPRING_NAMES, RideSettings
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import warn
 from metro_exudyn.model.units import KMH
 from metro_exudyn.output.files import check_out_dir, write_run_dir
 from metro_exudyn.output.headers import analysed, ride_case
 from metro_exudyn.output.ride_files import write_outputs
-from metro_exudyn.parts.spring import SPRING_NAMES
-from metro_exudyn.solvers.ride import RideSettings
-from metro_exudyn.studies import ride_study
-from metro_exudyn.studies.overrides import models_with_overrides, overrides_text, parse_overrides
-from metro_exudyn.studies.sweep.grid import file_path
 
 
 def add_arguments(parser):
@@ -118,7 +115,7 @@ def run(args):
     vehicle, track = ((args.vehicle, args.track) if not overrides
                       else models_with_overrides(args.vehicle, args.track, overrides))
     try:
-        res = ride_study.simulate(track, args.roughness, vehicle, settings, progress)
+        res = simulate_ride(track, args.roughness, vehicle, settings, progress)
     finally:
         if bar is not None:
             bar.close()
@@ -126,12 +123,12 @@ def run(args):
         from dataclasses import replace
 
         from metro_exudyn.cli.commands.ride_helix import helix_ride_output
-        chain = (ride_study.simulate(args.track, args.roughness, args.vehicle, replace(settings, spring_model="chain"))
+        chain = (simulate_ride(args.track, args.roughness, args.vehicle, replace(settings, spring_model="chain"))
                  if args.with_chain else None)
         return helix_ride_output(res, out, args.force, chain)
-    summary = ride_study.summarise(res)
+    summary = summarise_ride(res)
     if overrides:
-        summary["inputs"]["overrides"] = {file_path(k): v for k, v in overrides}
+        summary["inputs"]["overrides"] = {model_file_path(k): v for k, v in overrides}
     for message in ride_warnings(summary):
         warn(message)
     if out is not None:

@@ -1,8 +1,8 @@
 """`metro-exudyn ride --spring-model helix`: print and write the helix ride's summary
-(:mod:`metro_exudyn.analysis.helix_ride`)."""
+(:func:`metro_exudyn.api.ride_analysis.helix_ride_summary`)."""
 from __future__ import annotations
 
-from metro_exudyn.analysis.helix_ride import helix_ride_summary
+from metro_exudyn.api.ride_analysis import helix_ride_summary, ride_summary
 from metro_exudyn.model.record import run_record
 from metro_exudyn.output.files import staged_dir, write_csv, write_json
 
@@ -38,7 +38,6 @@ def helix_ride_output(res, out, force, chain=None):
     text = helix_text(summary)
     chain_summary = None
     if chain is not None:
-        from metro_exudyn.analysis.ride_summary import ride_summary
         chain_summary = ride_summary(chain)
         summary["chain"] = {"stress_locations": [r for r in chain_summary["stress_locations"] if r["axle_box"] == 1],
                             "stress_along_spring": chain_summary["stress_along_spring"],

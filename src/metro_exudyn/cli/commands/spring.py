@@ -11,11 +11,18 @@ from pathlib import Path
 
 import numpy as np
 
+from metro_exudyn.api.settings import SPRING_NAMES
+from metro_exudyn.api.spring_set import (
+    MODE_KEYS_BY_BOUNDARY,
+    apply_spring_variant,
+    calibrate_chains,
+    calibration_block,
+    characterise_chains,
+    load_spring_set,
+)
 from metro_exudyn.cli.commands.chain_fit_text import chain_fit_lines
 from metro_exudyn.output.files import check_out_dir
 from metro_exudyn.output.spring_files import write_calibration, write_characterisation
-from metro_exudyn.parts.spring import SPRING_NAMES, load_spring_set
-from metro_exudyn.studies.spring_study import BOUNDARIES, calibrate, calibration_block, characterise
 
 
 def add_arguments(parser):
@@ -52,7 +59,7 @@ def _text(ss, summary, dyn, reports) -> str:
     lines.append("  (paper's set value is its text's '320 kN/m'; 120.2 + 213.1 = 333.3 kN/m)")
     lines.append("Vertical modes below 200 Hz, Exudyn chain vs paper FE (§2.3, Table 2) [Hz]:")
     for n in SPRING_NAMES:
-        for b, key in BOUNDARIES.items():
+        for b, key in MODE_KEYS_BY_BOUNDARY.items():
             rows = [m for m in reports[n].modes if m.boundary == b]
             model = summary[key][n]
             txt = ", ".join(f"{m.model_Hz:.1f}/{m.paper_Hz:.1f} ({100 * m.rel_error:+.1f} %)" for m in rows)
@@ -70,7 +77,7 @@ def _text(ss, summary, dyn, reports) -> str:
 
 
 def _run_calibration(ss, out, force):
-    summary, fits = calibrate(ss)
+    summary, fits = calibrate_chains(ss)
     snippet = summary["toml_snippet"]
     lines = ["Chain calibration (least squares to the paper's fixed-fixed and fixed-free modes):"]
     for n, (p, r) in fits.items():
@@ -88,8 +95,7 @@ def run(args):
     helix = args.spring_model == "helix" or args.model == "helix"
     ss = load_spring_set("primary_set" if args.model == "helix" else args.model)
     if args.variant:
-        from metro_exudyn.parts.variants import apply_variant
-        ss = apply_variant(args.variant, ss)
+        ss = apply_spring_variant(args.variant, ss)
     out = check_out_dir(args.out, args.force)
     if args.calibrate and args.reference == "helix":
         from metro_exudyn.cli.commands.spring_helix import run_helix_calibration
@@ -99,7 +105,7 @@ def run(args):
         return run_helix(ss, out, args.force)
     if args.calibrate:
         return _run_calibration(ss, out, args.force)
-    summary, dyn, reports = characterise(ss)
+    summary, dyn, reports = characterise_chains(ss)
     text = _text(ss, summary, dyn, reports)
     if out is not None:
         files = write_characterisation(out, args.force, ss, summary, dyn, calibration_block(reports))

@@ -7,14 +7,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from metro_exudyn.api.settings import SPRING_NAMES
+from metro_exudyn.api.spring_set import (
+    calibrate_against_helix,
+    chain_toml_snippet,
+    characterise_helix,
+    helix_dynamic_stiffness_block,
+)
 from metro_exudyn.cli.commands.chain_fit_text import chain_fit_lines
 from metro_exudyn.model.record import run_record
 from metro_exudyn.output.files import staged_dir, write_json
 from metro_exudyn.output.spring_files import write_helix_characterisation
-from metro_exudyn.parts.spring import SPRING_NAMES
-from metro_exudyn.studies.chain_calibration import toml_snippet
-from metro_exudyn.studies.helix_calibration import calibrate_against_helix
-from metro_exudyn.studies.helix_study import characterise_helix, dynamic_stiffness_block
 
 
 def _pct(x) -> str:
@@ -65,7 +68,7 @@ def helix_text(ss, s: dict) -> str:
 
 def run_helix(ss, out, force):
     summary = characterise_helix(ss)
-    summary["dynamic_stiffness"] = dyn = dynamic_stiffness_block(ss)
+    summary["dynamic_stiffness"] = dyn = helix_dynamic_stiffness_block(ss)
     text = helix_text(ss, summary)
     text += "\nDynamic stiffness (0-200 Hz, Craig-Bampton helix | chain): first |k11| dip, first |k12| peak [Hz]"
     for n in SPRING_NAMES:
@@ -80,7 +83,7 @@ def run_helix(ss, out, force):
 
 def run_helix_calibration(ss, out, force):
     fits = calibrate_against_helix(ss)
-    snippet = "\n\n".join(toml_snippet(p, r).replace("the paper's", "the helix model's")
+    snippet = "\n\n".join(chain_toml_snippet(p, r).replace("the paper's", "the helix model's")
                           .replace("spring --calibrate", "spring --calibrate --reference helix")
                           for p, r, _ in fits.values())
     summary = {"reference": "helix",

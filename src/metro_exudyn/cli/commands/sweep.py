@@ -3,19 +3,12 @@ design variants, fastener stiffness, ...), in parallel over local processes or a
 resume after interruption, a results table and coincidence maps (:mod:`metro_exudyn.studies.sweep`)."""
 from __future__ import annotations
 
+from metro_exudyn.api.overrides import model_file_path, sweep_column_name
+from metro_exudyn.api.settings import DOMAINS, EXECUTORS, SWEEP_DAMPING_MODELS, RideSettings, SweepSettings
 from metro_exudyn.api.study_runs import run_sweep_study
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.output.headers import named_model
-from metro_exudyn.solvers.ride import RideSettings
-from metro_exudyn.studies.sweep import (
-    DAMPING,
-    DOMAINS,
-    EXECUTORS,
-    SweepSettings,
-    column_name,
-)
-from metro_exudyn.studies.sweep.grid import file_path
 
 DEFAULT_PARAMS = ("track=slab60,slab20,booted",)
 
@@ -44,7 +37,7 @@ def add_arguments(parser):
                         help=f"time domain: discarded start [s] (default {RideSettings.run_in:g})")
     parser.add_argument("--dt", type=float, default=None, help=f"time domain: step [s] (default {RideSettings.dt:g})")
     parser.add_argument("--contact", default=None, choices=("hertz", "linear"), help="time domain: contact law")
-    parser.add_argument("--damping", default=None, choices=DAMPING,
+    parser.add_argument("--damping", default=None, choices=SWEEP_DAMPING_MODELS,
                         help="frequency domain: hysteretic (paper, default) or viscous (as Exudyn integrates)")
     parser.add_argument("--executor", default="local", choices=EXECUTORS,
                         help="local process pool (fork) or a Dask distributed cluster")
@@ -84,11 +77,11 @@ def _text(s: dict) -> str:
              f"{named_model(st['vehicle'], 'vehicle')}{fixed}, roughness {named_model(st['roughness'], 'roughness')}"
              f"{analysed}; computed {s['n_computed']}, resumed {s['n_resumed']}, "
              f"failed {s['n_failed']} in {s['wall_time_s']:.1f} s ({s['executor']})"]
-    head = [column_name(n) for n, _ in g["params"]]
+    head = [sweep_column_name(n) for n, _ in g["params"]]
     for extra in ("speed_km_per_h", "track"):
         if extra not in head:
             head.append(extra)
-    changed_track = [file_path(n) for n, _ in g["params"] if n.startswith("track.")]
+    changed_track = [model_file_path(n) for n, _ in g["params"] if n.startswith("track.")]
     width = {h: max(len(h), 8) for h in head}
 
     def cell(h, r):

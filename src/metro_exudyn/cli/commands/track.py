@@ -10,17 +10,23 @@ for a pure mass the single crossing).
 """
 from __future__ import annotations
 
+from metro_exudyn.api.track_and_vehicle import (
+    PAPER_TRACKS,
+    TRACK_FREQUENCY_HZ,
+    load_track,
+    track_result,
+    track_summary,
+    unsprung_mass_receptance,
+    vehicle_wheel_receptance,
+)
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.output.files import check_out_dir
 from metro_exudyn.output.track_files import _write
-from metro_exudyn.parts.track import load_track, unsprung_mass_receptance
-from metro_exudyn.studies import track_study
-from metro_exudyn.studies.track_study import FREQUENCY_HZ, TRACKS, track_result
 
 
 def add_arguments(parser):
-    parser.add_argument("--track", default=",".join(TRACKS),
-                        help=f"comma-separated track names or TOML files (default {','.join(TRACKS)})")
+    parser.add_argument("--track", default=",".join(PAPER_TRACKS),
+                        help=f"comma-separated track names or TOML files (default {','.join(PAPER_TRACKS)})")
     parser.add_argument("--wheel", default="vehicle", choices=("vehicle", "mass"),
                         help="wheel receptance: the vehicle model's own (default) or a free unsprung mass")
     parser.add_argument("--vehicle", default="metro_b", help="vehicle model name or TOML file (--wheel vehicle)")
@@ -40,10 +46,7 @@ def _wheel(args, wheel_receptance):
     if wheel_receptance is not None:
         return None, wheel_receptance, "wheel: vehicle model"
     if args.wheel == "vehicle":
-        from metro_exudyn.parts.vehicle import load_vehicle
-        from metro_exudyn.solvers.vehicle_response import linear_vehicle, wheel_point_receptance
-        lv = linear_vehicle(load_vehicle(args.vehicle))
-        return None, (lambda f: wheel_point_receptance(lv, f)), f"wheel: vehicle {named_model(args.vehicle, 'vehicle')} (hysteretic)"
+        return None, vehicle_wheel_receptance(args.vehicle), f"wheel: vehicle {named_model(args.vehicle, 'vehicle')} (hysteretic)"
     if not args.unsprung_mass > 0:
         raise ModelError(f"--unsprung-mass: {args.unsprung_mass:g} kg out of range (allowed: > 0)")
     return (args.unsprung_mass, unsprung_mass_receptance(args.unsprung_mass),
@@ -63,11 +66,11 @@ def run(args, wheel_receptance=None):
     mass, wheel_receptance, wheel_label = _wheel(args, wheel_receptance)
     out = check_out_dir(args.out, args.force)
     tracks = [load_track(n) for n in names]
-    f = FREQUENCY_HZ
+    f = TRACK_FREQUENCY_HZ
     damping = getattr(args, "damping", "viscous")
     results = {t.name: track_result(t, f, wheel_receptance, damping=damping) for t in tracks}
 
-    summary = track_study.summary(results, f, mass)
+    summary = track_summary(results, f, mass)
 
     if out is not None:
         _write(out, args.force, f, results, wheel_receptance, wheel_label, summary)

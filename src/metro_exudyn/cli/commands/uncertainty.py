@@ -7,10 +7,8 @@ import os
 import sys
 from dataclasses import replace
 
+from metro_exudyn.api.settings import EXECUTORS, UNCERTAINTY_HEADLINE, UncertaintySettings
 from metro_exudyn.model.config import ModelError
-from metro_exudyn.studies.executor import EXECUTORS
-from metro_exudyn.studies.uncertainty import UncertaintySettings
-from metro_exudyn.studies.uncertainty.report import HEADLINE
 
 
 def add_arguments(parser):
@@ -68,10 +66,10 @@ def _text(doc: dict) -> str:
         L.append(f"  {q['name'][:52]:52s} [{q['unit']:>4s}] {f(q['p05']):>9s} {f(q['p50']):>10s} {f(q['p95']):>10s} "
                  f"{f(q['paper']):>7s}  {inside}")
     L.append(convergence_line(doc["sobol_total_order_ci_max_top"]))
-    rows = [r for r in doc["sobol"] if r["quantity"] == HEADLINE]
+    rows = [r for r in doc["sobol"] if r["quantity"] == UNCERTAINTY_HEADLINE]
     if rows:
-        L.append(f"Sobol indices, {HEADLINE} (largest ST half-width of the top values "
-                 f"{doc['sobol_total_order_ci_max_top'][HEADLINE]:.3f}):")
+        L.append(f"Sobol indices, {UNCERTAINTY_HEADLINE} (largest ST half-width of the top values "
+                 f"{doc['sobol_total_order_ci_max_top'][UNCERTAINTY_HEADLINE]:.3f}):")
         L += [f"  {r['parameter']:36s} S1 {r['S1']:+.3f}  ST {r['ST']:.3f} +- {r['ST_ci']:.3f}" for r in rows]
     for sc in doc["spot_checks"]:
         L.append(f"Spot check ({sc['ride_duration_s']:g} s ride): inner rms time/frequency "

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from metro_exudyn.api.track_and_vehicle import characterise_vehicle
 from metro_exudyn.output.vehicle_files import write_outputs
-from metro_exudyn.studies.vehicle_study import compute
 
 
 def add_arguments(parser):
@@ -40,7 +40,7 @@ def _text(s: dict) -> str:
 def run(args):
     from metro_exudyn.output.files import check_out_dir
     check_out_dir(args.out, args.force)
-    s = compute(args.vehicle, args.damping)
+    s = characterise_vehicle(args.vehicle, args.damping)
     v = s.pop("_vehicle")
     s["vehicle_file"], s["vehicle_name"] = v.source, str(args.vehicle)
     if args.out:

@@ -1,0 +1,20 @@
+"""The fatigue estimate step by step (``metro-exudyn fatigue``): the stresses of a ride (run here or
+read from a ride's ``--out`` directory), the rainflow and spectral analysis against an S-N curve,
+and its summaries; the choices and defaults it takes.  :func:`metro_exudyn.api.fatigue` runs it in
+one call and returns a result object."""
+from metro_exudyn.analysis.fatigue import ANNUAL_KM_DEFAULT, MEAN_STRESS, RESIDUE
+from metro_exudyn.analysis.ride_fatigue import RideStress, load_run_dir
+from metro_exudyn.parts.materials import load_sn_curve
+from metro_exudyn.studies.fatigue_study import (
+    SCATTER_TOTAL_S,
+    analyse,
+    check_options,
+    fatigue_inputs,
+    full_summary,
+    json_summary,
+    ride_stress,
+)
+
+__all__ = ["ANNUAL_KM_DEFAULT", "MEAN_STRESS", "RESIDUE", "RideStress", "load_run_dir", "load_sn_curve",
+           "SCATTER_TOTAL_S", "analyse", "check_options", "fatigue_inputs", "full_summary", "json_summary",
+           "ride_stress"]
