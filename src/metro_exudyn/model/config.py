@@ -80,9 +80,10 @@ def resolve_model_file(name_or_path: str | Path, kind: str, also: str = "a .toml
     raise ModelError(f"unknown {kind} model '{name_or_path}' (allowed: {', '.join(known)} or {also}){hint}")
 
 
-def read_toml(path: str | Path, kind: str | None = None) -> "Table":
-    """The file's top-level table; ``kind`` (a folder of models/, e.g. "vehicle") makes every key read
-    through it take unit, range and default from :mod:`metro_exudyn.model.schema`."""
+def read_toml(path: str | Path, kind: str) -> "Table":
+    """The file's top-level table; ``kind`` (a folder of models/, e.g. "vehicle") names the keys'
+    entries in :mod:`metro_exudyn.model.schema`, where every key read through it takes its unit,
+    range and default."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -126,20 +127,14 @@ class Table:
     provenance: dict = field(default_factory=dict)
     _used: set = field(default_factory=set)
     _known: set = field(default_factory=set)
-    kind: str | None = None          # model kind: keys are declared in metro_exudyn.model.schema
+    kind: str = ""                   # model kind: its keys are declared in metro_exudyn.model.schema
 
     def spec(self, key: str) -> Key:
         """The schema entry of a key of this table (KeyError: the loader reads an undeclared key)."""
         return lookup(self.kind, f"{self.prefix}{key}")
 
-    def _declared(self, key: str, type_: str, given: dict) -> Key:
-        """The key's schema entry; without a kind, one built from the loader's own arguments."""
-        if self.kind is None:
-            default = given.pop("default", ...)
-            return Key(f"{self.prefix}{key}", type_, default=REQUIRED if default is ... else default,
-                       **{n: v for n, v in given.items() if v is not None})
-        if any(v is not None for n, v in given.items() if n != "default") or given.get("default", ...) is not ...:
-            raise TypeError(f"{self.where(key)}: unit, range and default come from the schema, not the loader")
+    def _declared(self, key: str, type_: str) -> Key:
+        """The key's schema entry, which must be of the type the loader reads."""
         k = self.spec(key)
         if k.type != type_ and not (type_ == "quantity" and k.type == "integer"):
             raise TypeError(f"{self.where(key)}: read as {type_}, declared as {k.type} in the schema")
@@ -170,8 +165,9 @@ class Table:
         match = difflib.get_close_matches(key, spare, n=1, cutoff=0.6)
         return f" (found '{self.prefix}{match[0]}': a misspelling of '{key}'?)" if match else ""
 
-    def table(self, key: str, default: Any = ...) -> "Table":
-        k = self._declared(key, "table", {"default": default})
+    def table(self, key: str) -> "Table":
+        """A sub-table (None when an optional one is absent)."""
+        k = self._declared(key, "table")
         default = ... if k.default is REQUIRED else k.default
         raw = self._get(key, default, k.allowed_text())
         if raw is None:
@@ -180,12 +176,10 @@ class Table:
             raise self.fail(key, f"expected a table, got {type(raw).__name__} (allowed: {k.allowed_text()})")
         return Table(raw, self.file, f"{self.prefix}{key}.", self.provenance, kind=self.kind)
 
-    def quantity(self, key: str, unit: str | None = None, *, gt=None, ge=None, lt=None, le=None,
-                 integer: bool = False, default: Any = ...) -> float:
-        """A physical value ``{value, unit, provenance}`` in SI, checked against its range (with a
-        kind: unit, range, integer and default from the schema)."""
-        k = self._declared(key, "integer" if integer else "quantity",
-                           {"unit": unit, "gt": gt, "ge": ge, "lt": lt, "le": le, "default": default})
+    def quantity(self, key: str) -> float:
+        """A physical value ``{value, unit, provenance}`` in SI (an int for an integer key), checked
+        against its schema entry: unit, allowed range, whole number, default."""
+        k = self._declared(key, "quantity")
         unit, gt, ge, lt, le, integer = k.unit, k.gt, k.ge, k.lt, k.le, k.type == "integer"
         default = ... if k.default is REQUIRED else k.default
         rng = _fmt_range(gt, ge, lt, le)
@@ -215,7 +209,7 @@ class Table:
             raise self.fail(key, f"value must be a whole number (allowed: {rng}), got {value}")
         if ((gt is not None and not v > gt) or (ge is not None and not v >= ge)
                 or (lt is not None and not v < lt) or (le is not None and not v <= le)):
-            raise self.fail(key, f"value {v:g} {unit} out of range (allowed: {rng})")
+            raise self.fail(key, f"value {v:g}{'' if unit == '1' else ' ' + unit} out of range (allowed: {rng})")
         self.provenance[f"{self.prefix}{key}"] = prov
         if "range" in raw:
             self._check_stated_range(key, v, unit, raw["range"])
@@ -235,9 +229,9 @@ class Table:
                  f"{f' ({factor:.2g} x beyond it)' if math.isfinite(factor) and factor > 1 else ''}: "
                  "the results may not be physical")
 
-    def text(self, key: str, choices: Iterable[str] | None = None, default: Any = ...) -> str:
-        k = self._declared(key, "text", {"choices": tuple(choices) if choices is not None else None,
-                                         "default": default})
+    def text(self, key: str) -> str:
+        """A string, one of the entry's choices if it has any."""
+        k = self._declared(key, "text")
         choices = k.choices or None
         default = ... if k.default is REQUIRED else k.default
         raw = self._get(key, default, k.allowed_text())
@@ -249,12 +243,10 @@ class Table:
             raise self.fail(key, f"'{raw}' not allowed (allowed: {', '.join(choices)})")
         return raw
 
-    def numbers(self, key: str, unit: str | None = None, *, gt=None, ge=None, min_len: int | None = None,
-                increasing: bool | None = None, default: Any = ...) -> tuple[float, ...]:
-        """A list of values ``{ values = [..], unit, provenance }`` (e.g. band levels); with a kind:
-        unit, range, length and order from the schema."""
-        k = self._declared(key, "numbers", {"unit": unit, "gt": gt, "ge": ge, "min_len": min_len,
-                                            "increasing": increasing, "default": default})
+    def numbers(self, key: str) -> tuple[float, ...]:
+        """A list of values ``{ values = [..], unit, provenance }`` (e.g. band levels), checked against
+        its schema entry: unit, range of each value, count, order."""
+        k = self._declared(key, "numbers")
         unit, gt, ge, lt, le = k.unit, k.gt, k.ge, k.lt, k.le
         min_len, increasing, length = k.min_len, k.increasing, k.length
         default = ... if k.default is REQUIRED else k.default

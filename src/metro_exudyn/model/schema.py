@@ -77,7 +77,8 @@ class Key:
         if self.type == "numbers":
             count = f"{self.length}" if self.length else f"at least {self.min_len}"
             order = ", strictly increasing" if self.increasing else ""
-            return f"a list of {count} numbers, each {self.range_text()} {self.unit}{order}"
+            unit = f" {self.unit}" if self.unit not in ("", "1") else ""
+            return f"a list of {count} numbers, each {self.range_text()}{unit}{order}"
         if self.type == "text":
             if self.choices:
                 return "one of " + ", ".join(self.choices)

@@ -46,38 +46,62 @@ def parse_overrides(texts) -> tuple[tuple[str, object], ...]:
     return tuple(out.items())
 
 
-def stated_range(vehicle: str, track: str, key: str):
-    """The ``range = [low, high]`` the model file states for a key (None if it states none)."""
-    import tomllib
-
+def _model_file(vehicle: str, track: str, path: str) -> tuple[str, str]:
+    """(kind, file) holding a dotted path: the vehicle, its spring set or the track."""
     from metro_exudyn.model.config import resolve_model_file
-    path = file_path(key).split(".")
+    from metro_exudyn.studies.sweep.case import base_vehicle
+    head = path.split(".", 1)[0]
+    if head == "vehicle":
+        return "vehicle", str(resolve_model_file(vehicle, "vehicle"))
+    if head == "track":
+        return "track", str(resolve_model_file(track, "track"))
+    return "springs", base_vehicle(vehicle).spring_set.source
+
+
+def check_override(vehicle: str, track: str, key: str, value: float) -> None:
+    """Check ``--set key=value`` as loading the file with that value in it would: the value goes
+    through the loader's own check of that key (:meth:`metro_exudyn.model.config.Table.quantity`,
+    unit and allowed range from :mod:`metro_exudyn.model.schema`), so a value outside the allowed
+    range is the loader's one-line ModelError, and a value outside the ``range = [lo, hi]`` the file
+    states is a ModelWarning.
+
+    An optional key the file leaves out (``track.sleeper.mass`` of a single-layer track) is checked
+    against the schema alone; a missing optional table (``track.boot``) is left to the case's own
+    error (:func:`metro_exudyn.studies.sweep.case.case_models`)."""
+    import warnings
+
+    from metro_exudyn.model.config import ModelWarning, read_toml, warn
+    path = file_path(key)
+    kind, file = _model_file(vehicle, track, path)
+    table = read_toml(file, kind)
+    *tables, name = path.split(".")[1:]
+    for part in tables:
+        table = table.table(part)
+        if table is None:
+            return
+    spec = table.spec(name)
+    raw = table.data.get(name)
+    stated = raw.get("range") if isinstance(raw, dict) else None
+    table.data[name] = {**(raw if isinstance(raw, dict) else {"unit": spec.unit, "provenance": "numerical: --set"}),
+                        "value": value}
     try:
-        if path[0] == "vehicle":
-            f = resolve_model_file(vehicle, "vehicle")
-        elif path[0] == "track":
-            f = resolve_model_file(track, "track")
-        else:
-            v = tomllib.loads(resolve_model_file(vehicle, "vehicle").read_text(encoding="utf-8"))
-            f = resolve_model_file(v["spring_set"], "springs")
-        node = tomllib.loads(f.read_text(encoding="utf-8"))
-        for part in path[1:]:
-            node = node[part]
-        lo, hi = node["range"]
-        return float(lo), float(hi), str(f)
-    except (KeyError, TypeError, ValueError, OSError, ModelError):
-        return None
+        with warnings.catch_warnings():   # the loader's stated-range warning, said below in --set terms
+            warnings.simplefilter("ignore", ModelWarning)
+            table.quantity(name)
+    except ModelError as e:
+        raise ModelError(f"--set {path}={value:g}: {e}") from None
+    if stated is not None and not stated[0] <= value <= stated[1]:
+        warn(f"--set {path}={value:g}: outside the range {stated[0]:g}-{stated[1]:g} stated in {file}: "
+             "the results may not be physical")
 
 
 def models_with_overrides(vehicle: str, track: str, overrides) -> tuple:
-    """(Vehicle, Track) loaded by name or file with the overrides applied (as a sweep case); an
-    override outside the range its model file states gives a ModelWarning, as the file value would."""
-    from metro_exudyn.model.config import warn
+    """(Vehicle, Track) loaded by name or file with the overrides applied (as a sweep case); each
+    numeric override is checked as the file's own value is (:func:`check_override`): outside the
+    schema's allowed range a ModelError, outside the range the file states a ModelWarning."""
     for key, value in overrides:
-        r = stated_range(vehicle, track, key) if isinstance(value, (int, float)) else None
-        if r is not None and not r[0] <= value <= r[1]:
-            warn(f"--set {file_path(key)}={value:g}: outside the range {r[0]:g}-{r[1]:g} stated in {r[2]}: "
-                 "the results may not be physical")
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            check_override(vehicle, track, key, value)
     case = Case(tuple(overrides), SweepSettings(vehicle=vehicle, track=track))
     return case_models(case)
 
