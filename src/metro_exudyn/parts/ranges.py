@@ -126,6 +126,9 @@ def load_ranges(path: str | Path = "ranges", units: Mapping[str, str] | None = N
         if not lo < hi:
             raise ModelError(f"{where}: low {lo:g} >= high {hi:g} (allowed: low < high)")
         unit = raw["unit"]
+        if not isinstance(unit, str):
+            raise ModelError(f"{where}.unit: expected a string, got {type(unit).__name__} "
+                             f"(allowed: the SI unit of the model path)")
         if units is not None and unit != units[key]:
             raise ModelError(f"{where}.unit: must be \"{units[key]}\" (allowed: the SI unit of the model path), got {unit!r}")
         reason = raw["reason"]
