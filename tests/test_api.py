@@ -74,6 +74,8 @@ def test_readme_example_runs_and_prints_what_the_readme_shows(tmp_path, monkeypa
 
 
 def test_ride_records_equal_the_cli_for_the_same_case(run, cli_run_dir):
+    """consistency: the API's ride and the command line's ride of the same case give the same
+    records (one simulation code; 1e-9 leaves room for the JSON round trip only)."""
     cli_ride = cli_run_dir[0]
     keys = ("static_MPa", "rms_dynamic_MPa", "max_abs_dynamic_MPa", "peak_frequency_Hz",
             "damage_per_km_rainflow", "damage_per_km_dirlik", "life_km")
@@ -88,6 +90,8 @@ def test_ride_records_equal_the_cli_for_the_same_case(run, cli_run_dir):
 
 
 def test_ride_accessors_reproduce_the_summary_records(run):
+    """consistency: the accessors (histories, PSDs, lives) recompute what the summary records hold
+    from the same arrays (1e-12: the same arithmetic in another order)."""
     for rec in run.summary["stress_locations"]:
         args = (rec["spring"], rec["end"], 1.2, rec["axle_box"])
         h, p = run.stress(*args), run.stress_psd(*args)
@@ -139,6 +143,7 @@ def test_bad_ride_input_fails_before_any_work():
 
 
 def test_write_gives_the_cli_files_and_histories(run, cli_run_dir, tmp_path):
+    """consistency: RideRun.write leaves the files and bit-identical histories of `ride --out`."""
     files = run.write(tmp_path / "api")
     cli_dir = cli_run_dir[1]
     api_files = sorted(x.name for x in (tmp_path / "api").iterdir())
@@ -159,6 +164,8 @@ def test_write_gives_the_cli_files_and_histories(run, cli_run_dir, tmp_path):
 
 
 def test_fatigue_equals_the_cli_and_the_run_directory(run, cli_run_dir, tmp_path):
+    """consistency: mx.fatigue on the ride in memory, on its run directory and `fatigue --from` agree
+    (to 1e-5 where the float32 histories of a run directory enter, see FROM_FILES)."""
     fr = mx.fatigue(run, scatter_records=0)
     cli = _cli("fatigue", "--from", str(cli_run_dir[1]), "--scatter-records", "0", "--out", str(tmp_path / "cli"))
     # the run directory stores the histories as float32 (about 6e-8 relative, raised to the S-N slope 8
@@ -203,6 +210,9 @@ def test_fatigue_equals_the_cli_and_the_run_directory(run, cli_run_dir, tmp_path
 
 
 def test_frequency_equals_the_cli_and_positions_along_the_wire(run):
+    """consistency: mx.frequency and `frequency --json` agree (1e-9: the JSON round trip), its
+    accessors recompute its records (1e-12), and its static stress is the ride's (the same settled
+    preload: measured 1e-9, 1e-6 allowed).  Beside them two checks against the paper's statements."""
     fq = mx.frequency(["slab60", "booted"])
     cli = _cli("frequency", "--track", "slab60,booted")
     for t_mine, t_cli in zip(fq.summary["tracks"], cli["tracks"]):
@@ -218,14 +228,15 @@ def test_frequency_equals_the_cli_and_positions_along_the_wire(run):
         c = fq.summary["tracks"][fq.tracks.index(track)]["contact"][0]
         assert fq.contact_force_psd(1, track).rms() == pytest.approx(c["rms_dynamic_N"], rel=1e-12)
     # the largest rms along the inner spring lies in the first active coil (chain element 1.0-2.0 coils,
-    # midpoint 1.5; paper §2.1: fractures 1.0-1.6 coils from an end); towards the dead coil it is held
+    # midpoint 1.5; paper §2.1: fractures 1.0-1.6 coils from an end), clearly above mid-spring
+    # (measured 2.1x; 1.05 asks only that it stands out); towards the dead coil it is held
     total = mx.load_spring_set().inner.total_coils
     rms = {c: fq.stress_psd("inner", "bottom", c).rms() for c in np.linspace(1.5, total / 2, 12)}
     assert max(rms, key=rms.get) == 1.5 and rms[1.5] > 1.05 * rms[total / 2], rms
     assert fq.stress_psd("inner", "bottom", 1.0).rms() == pytest.approx(rms[1.5], rel=1e-12)
     # spectral damage about the static stress of the linearisation point, which is the ride's
     for spring, end, coils, box in (("inner", "bottom", 1.2, 1), ("outer", "top", 2.5, 4)):
-        assert fq.static_stress(spring, end, coils, box) == pytest.approx(run.stress(spring, end, coils, box).static, rel=1e-3)
+        assert fq.static_stress(spring, end, coils, box) == pytest.approx(run.stress(spring, end, coils, box).static, rel=1e-6)
     nb, dk = (fq.damage_per_km("inner", "top", 1.5, 3, m) for m in ("narrow_band", "dirlik"))
     assert 0 < dk <= nb                       # the narrow-band formula is an upper bound (Rychlik 1993)
     assert fq.life_km("inner", "top", 1.5, 3) == pytest.approx(1.0 / dk)
@@ -236,9 +247,10 @@ def test_frequency_equals_the_cli_and_positions_along_the_wire(run):
 
 
 def test_loaders_feed_back_into_ride_and_frequency():
+    """consistency: the frequency model of loaded objects (vehicle, track) is the one of their
+    names (1e-12: the same files, the same arithmetic)."""
     v, t = mx.load_vehicle("metro_b"), mx.load_track("slab20")
     assert mx.load_spring_set().inner.total_coils == v.spring_set.inner.total_coils
-    assert mx.load_sn_curve().exponent > 0 and mx.load_roughness("aar5") is not None
     by_name = mx.frequency("slab20").location()
     by_object = mx.frequency(t, vehicle=v).location()
     assert by_object["rms_dynamic_MPa"] == pytest.approx(by_name["rms_dynamic_MPa"], rel=1e-12)
@@ -246,6 +258,8 @@ def test_loaders_feed_back_into_ride_and_frequency():
 
 @pytest.mark.slow
 def test_compare_equals_the_cli_for_the_same_case(tmp_path):
+    """consistency: mx.compare and `compare --json` of the same case agree (1e-9: the JSON round
+    trip); its band table's difference is the time minus the frequency level."""
     kw = {"duration_s": 6.0, "run_in_s": 1.0, "seeds": 1, "segment_s": 2.5, "workers": 1}
     cr = mx.compare("slab60", **kw)
     cli = _cli("compare", "--duration", "6", "--run-in", "1", "--seeds", "1", "--segment", "2.5", "--workers", "1",

@@ -17,6 +17,9 @@ def lv():
 
 @pytest.mark.parametrize("damping", ["hysteretic", "viscous"])
 def test_vehicle_outputs_equal_direct_solves(lv, damping):
+    """consistency: one eigen-decomposition and one LU per frequency solve the same linear system:
+    equal to 1e-9 of the largest output (the decomposition's own acceptance check is 1e-8,
+    CHECK_TOLERANCE); the operator takes the decomposition, not its direct-solve fallback."""
     op = _VehicleOperator.build(lv, damping)
     O = np.vstack([op.O_wheel, op.O_seg])
     w = 2 * np.pi * np.arange(0.2, 300.0, 0.7)
@@ -41,6 +44,8 @@ def test_singular_mass_falls_back_to_direct_solves():
 
 
 def test_shared_vehicle_on_another_track_gives_the_same_response(lv):
+    """consistency: a model moved to another track reuses the vehicle's decomposition and gives
+    what a model built on that track gives (1e-12: the same arithmetic)."""
     from metro_exudyn.parts.track import load_track
     from metro_exudyn.solvers.vehicle_response import static_loads
     v = lv.vehicle
@@ -52,6 +57,7 @@ def test_shared_vehicle_on_another_track_gives_the_same_response(lv):
 
 
 def test_asked_spring_sets_only_give_the_same_segment_forces(lv):
+    """consistency: asking for fewer spring sets changes what is computed, not its values."""
     from metro_exudyn.parts.track import load_track
     from metro_exudyn.solvers.vehicle_response import static_loads
     v = lv.vehicle
