@@ -124,8 +124,11 @@ def test_assess_frequency_equals_the_command_on_the_same_store(tmp_path):
         assert run.life_years(sp) == pytest.approx(cli["life_years"][sp]["median"], rel=1e-12)
         assert run.life_years(sp, "lower") < run.life_years(sp)
         assert run.critical(sp) == cli["critical_positions"][sp]
-    shares = [c["share_inner"] for c in run.conditions]
-    assert sum(shares) == pytest.approx(1.0, abs=1e-9)          # Palmgren-Miner: the shares add up
+    # consistency: Palmgren-Miner, the conditions' damages a year add up to 1 / the median life (two
+    # sums of the same damage; the shares, damage over that sum, add to 1 by construction)
+    for sp in ("inner", "outer"):
+        year = sum(c[f"damage_per_year_{sp}"] for c in run.conditions)
+        assert year * run.life_years(sp) == pytest.approx(1.0, rel=1e-9), sp
     assert {"report.md", "summary.json", "conditions.csv"} <= set(run.files.values())
 
 
@@ -140,12 +143,18 @@ def test_assess_rejects_time_options_in_the_frequency_domain():
 
 @pytest.mark.slow
 def test_uncertainty_small_design_answers_and_resumes(tmp_path):
+    from metro_exudyn.studies.uncertainty.evaluate import conclusions
     kw = {"trajectories": 2, "samples": 8, "top": 1, "spot_checks": 0, "workers": 2, "out_dir": tmp_path / "u"}
     run = mx.uncertainty(**kw)
     s = run.summary
     assert s["settings"]["sobol_samples"] == 8 and s["settings"]["morris_trajectories"] == 2
     assert len(run.ranking) == len(s["ranges"]["entries"])       # every ranged value is ranked
-    assert len(run.conclusions) == 5 and all(0.0 <= c["probability"] <= 1.0 for c in run.conclusions)
+    # every conclusion the study evaluates on a sample is answered, once (the names of conclusions() on any row)
+    any_row = {"inner_peak_frequency_Hz": 58.0, "p2_slab60_Hz": 61.0, "ratio_slab60_to_booted": 1.5,
+               "ratio_slab60_to_slab20": 2.0, "inner_rms_MPa": 2.0, "outer_rms_MPa": 1.0, "corrugation_gain_dB": 20.0,
+               "max_in_end_segment": True}
+    assert [c["name"] for c in run.conclusions] == list(conclusions(any_row))
+    assert all(0.0 <= c["probability"] <= 1.0 for c in run.conclusions)
     name = run.conclusions[0]["name"]
     assert run.probability(name) == run.conclusions[0]["probability"]
     assert s["spot_checks"] == [] and (tmp_path / "u/summary.json").is_file()

@@ -216,7 +216,11 @@ def test_cli_json_keys_and_files(tmp_path, capsys):
     assert s["survival_probability"] == 0.975
     keys = {"section", "load_case", "damage_per_year_inner", "damage_per_year_outer", "share_inner"}
     assert s["conditions"] and all(keys <= set(r) for r in s["conditions"])
-    assert sum(r["share_inner"] for r in s["conditions"]) == pytest.approx(1.0, rel=1e-12)
+    # consistency: the conditions table and the life are two sums of the same Miner damage (life =
+    # 1 / the year's damage at the critical position); the shares (damage / that sum) add to 1 by construction
+    for sp in ("inner", "outer"):
+        year = sum(r[f"damage_per_year_{sp}"] for r in s["conditions"])
+        assert year * s["life_years"][sp]["median"] == pytest.approx(1.0, rel=1e-9), sp
     for f in ("report.md", "conditions.csv", "summary.json", "damage_shares.png", "life_distribution.png"):
         assert (out / f).is_file(), f
     assert json.loads((out / "summary.json").read_text())["record"]["version"]
