@@ -21,6 +21,8 @@ def rides():
 
 @pytest.mark.slow
 def test_helix_ride_carries_the_same_static_load_and_similar_contact_forces(rides):
+    """consistency: the chain and the helix spring model in the same ride: the static loads within
+    1 %, the contact forces' rms within 5 % (the springs are < 1 % of the wheel's dynamic mass)."""
     chain, helix = rides
     # the helices carry the preload at the reference geometry: same pad force, same static wheel loads
     assert helix.static_segment_forces[(0, "pad")][0] == pytest.approx(chain.static_segment_forces[(0, "pad")][0], rel=0.01)
@@ -31,6 +33,9 @@ def test_helix_ride_carries_the_same_static_load_and_similar_contact_forces(ride
 
 @pytest.mark.slow
 def test_helix_stress_at_the_gauge_position_against_the_chain(rides):
+    """consistency: the helix's gauge stress against the chain's, a model-form bound (the chain is
+    fitted to the paper's modes, the helix predicted from the drawing values): rms within 25 %,
+    static within 5 %; beside it, the surge peak and the coil gaps as physics asks."""
     chain, helix = rides
     from metro_exudyn.analysis.ride_summary import sensor_stress
     s = helix_ride_summary(helix)
@@ -43,7 +48,8 @@ def test_helix_stress_at_the_gauge_position_against_the_chain(rides):
         assert inner[end]["static_MPa"] == pytest.approx(static / 1e6, rel=0.05)
         # its stress spectrum peaks at the in-vehicle surge mode of the inner spring (55-60 Hz)
         assert 55.0 < inner[end]["peak_frequency_Hz"] < 60.0
-    # the active coils do not clash on AAR5 track, and the gap never exceeds the static one by much
+    # the active coils do not clash on AAR5 track (gap > 0), and the ride's smallest gap is at most the
+    # static one (the wire oscillates about its static state: each gap closes on one half-cycle)
     r = s["stress_along_spring"]["inner"]
     assert 0.0 < s["min_coil_gap_m"] <= r["static_min_active_coil_gap_m"]
     assert len(r["coils_from_bottom"]) == len(r["rms_dynamic_inner_fibre_shear_MPa"])
