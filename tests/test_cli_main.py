@@ -75,3 +75,29 @@ def test_stress_case_title_names_track_roughness_speed_seed_and_length():
                     segments={}, segment_coils_from_bottom={}, static_Pa={}, total_coils={}, active_coils={},
                     case={"track": "slab60", "roughness": "aar5", "seed": 3})
     assert stress_case_title(rs) == "slab60, aar5, 90 km/h, seed 3, 4.0 s analysed (0.10 km)"
+
+
+def test_the_command_line_contract_forbids_every_library_package_but_api_model_and_output():
+    """pyproject's import-linter contract (checked by `make test`) names every other package of
+    metro_exudyn, so a package added later is forbidden to the command line until the API offers it."""
+    from pathlib import Path
+
+    import tomllib
+
+    import metro_exudyn
+    root = Path(metro_exudyn.__file__).parent
+    config = tomllib.loads((root.parents[1] / "pyproject.toml").read_text())
+    contract, = [c for c in config["tool"]["importlinter"]["contracts"] if c.get("source_modules") == ["metro_exudyn.cli"]]
+    packages = {f"metro_exudyn.{p.name}" for p in root.iterdir() if (p / "__init__.py").is_file()}
+    allowed = {"metro_exudyn.cli", "metro_exudyn.api", "metro_exudyn.model", "metro_exudyn.output"}
+    assert contract["type"] == "forbidden"
+    assert set(contract["forbidden_modules"]) == packages - allowed | {"exudyn"}
+
+
+def test_one_api_module_loads_no_other_part_of_the_api():
+    """A command imports the API module it needs; the API package itself loads its result modules
+    (and the studies and SciPy behind them) only when one is used, so light commands stay light."""
+    code = ("import json, sys, metro_exudyn.api.settings; "
+            "print(json.dumps(sorted(m for m in sys.modules if m.startswith('metro_exudyn.api'))))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert json.loads(done.stdout) == ["metro_exudyn.api", "metro_exudyn.api.settings"]

@@ -18,33 +18,51 @@ allowed range) before any work is done.
 """
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
-from metro_exudyn.api.compare_run import CompareRun
-from metro_exudyn.api.fatigue_run import FatigueRun, run_fatigue
-from metro_exudyn.api.frequency_run import FrequencyRun
-from metro_exudyn.api.ride_run import RideRun
-from metro_exudyn.api.spring_run import SpringRun, spring
-from metro_exudyn.api.study_runs import AssessRun, SweepRun, UncertaintyRun, assess, sweep, uncertainty
-from metro_exudyn.api.values import History, Spectrum, check_choice
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.model.units import KMH
-from metro_exudyn.parts.materials import load_sn_curve
-from metro_exudyn.parts.roughness import load_roughness
-from metro_exudyn.parts.spring import load_spring_set
-from metro_exudyn.parts.track import load_track
-from metro_exudyn.parts.vehicle import load_vehicle
 from metro_exudyn.solvers.ride import RideSettings
-from metro_exudyn.studies.compare import CompareSettings
+
+if TYPE_CHECKING:
+    from metro_exudyn.api.compare_run import CompareRun
+    from metro_exudyn.api.fatigue_run import FatigueRun
+    from metro_exudyn.api.frequency_run import FrequencyRun
+    from metro_exudyn.api.ride_run import RideRun
 
 __all__ = ["ride", "frequency", "compare", "fatigue", "spring", "sweep", "assess", "uncertainty", "load_vehicle",
            "load_track", "load_spring_set", "load_roughness", "load_sn_curve", "RideRun", "FrequencyRun",
            "CompareRun", "FatigueRun", "SpringRun", "SweepRun", "AssessRun", "UncertaintyRun", "History",
            "Spectrum", "ModelError"]
 
+# Where the other public names live, imported on first use (PEP 562): a command imports one of the
+# API's modules, and that must not load every study (and SciPy's signal package) behind the others.
+_LAZY = {"compare": "metro_exudyn.api.compare_run", "CompareRun": "metro_exudyn.api.compare_run",
+         "FatigueRun": "metro_exudyn.api.fatigue_run", "run_fatigue": "metro_exudyn.api.fatigue_run",
+         "FrequencyRun": "metro_exudyn.api.frequency_run", "RideRun": "metro_exudyn.api.ride_run",
+         "SpringRun": "metro_exudyn.api.spring_run", "spring": "metro_exudyn.api.spring_run",
+         **dict.fromkeys(("AssessRun", "SweepRun", "UncertaintyRun", "assess", "sweep", "uncertainty"),
+                         "metro_exudyn.api.study_runs"),
+         "History": "metro_exudyn.api.values", "Spectrum": "metro_exudyn.api.values",
+         "check_choice": "metro_exudyn.api.values",
+         "load_sn_curve": "metro_exudyn.parts.materials", "load_roughness": "metro_exudyn.parts.roughness",
+         "load_spring_set": "metro_exudyn.parts.spring", "load_track": "metro_exudyn.parts.track",
+         "load_vehicle": "metro_exudyn.parts.vehicle"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'metro_exudyn.api' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted({*globals(), *_LAZY})
+
+
 _RIDE = RideSettings()
-_COMPARE = CompareSettings()
 
 
 def _speed(speed_kmh: float) -> float:
@@ -112,6 +130,7 @@ def ride(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / KMH,
     >>> run = ride(duration_s=4.0)                                   # doctest: +SKIP
     >>> run.stress("inner", "top", coils_from_end=1.5, axle_box=3).max_abs_dynamic   # doctest: +SKIP
     """
+    from metro_exudyn.api.ride_run import RideRun
     from metro_exudyn.studies import ride_study
     settings = ride_settings(speed_kmh, duration_s, seed, run_in_s=run_in_s, dt_s=dt_s, output_rate_Hz=output_rate_Hz,
                              contact=contact, moving=moving)
@@ -144,6 +163,8 @@ def frequency(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed /
     -------
     FrequencyRun
     """
+    from metro_exudyn.api.frequency_run import FrequencyRun
+    from metro_exudyn.api.values import check_choice
     from metro_exudyn.solvers.frequency import DAMPING_MODELS, TRACK_MODELS
     from metro_exudyn.studies.frequency_study import compute
     check_choice(damping, DAMPING_MODELS, "damping")
@@ -152,79 +173,6 @@ def frequency(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed /
     if not tracks:
         raise ModelError("track: no track given (allowed: slab60, slab20, booted, TOML files or Track objects)")
     return FrequencyRun(compute(tracks, roughness, vehicle, _speed(speed_kmh), damping, track_model))
-
-
-def compare(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / KMH, vehicle="metro_b", *,
-            mode: str = _COMPARE.mode, duration_s: float = _COMPARE.duration, run_in_s: float = _COMPARE.run_in,
-            seeds: int = _COMPARE.seeds, segment_s: float = _COMPARE.segment_s, dt_s: float | None = None,
-            workers: int = _COMPARE.workers, progress: Callable[[str], None] | None = None) -> CompareRun:
-    """Time domain against frequency domain, 1/3-octave band by band (as ``metro-exudyn compare``).
-
-    Parameters
-    ----------
-    track : str, path, Track or a list of them
-        Track names, TOML files or :func:`load_track` results.
-    roughness : str, path or RoughnessSpec
-        A roughness spectrum (the rides realise it with seeds 1..``seeds``).
-    speed_kmh : float
-        Running speed [km/h].
-    vehicle : str, path or Vehicle
-        The rides run in worker processes that load their models from files, so a loaded model
-        (track, vehicle, roughness) must be what its file holds (one changed with
-        ``dataclasses.replace`` raises ModelError: write it to a TOML file instead).
-    mode : {"like-for-like", "model-form"}
-        like-for-like: linearised-contact ride against the viscous frequency model on the ride's
-        modal track (isolates the solution methods); model-form: the default Hertz ride against
-        the paper's hysteretic model on the infinite rail.
-    duration_s, run_in_s : float
-        Simulated and discarded time per seed [s].
-    seeds : int
-        Rides per track (seeds 1..N), averaged.
-    segment_s : float
-        Welch segment [s].
-    dt_s : float, optional
-        Ride time step [s] (default: the ride's).
-    workers : int
-        Parallel ride processes.
-    progress : callable, optional
-        Called with progress messages.
-
-    Returns
-    -------
-    CompareRun
-    """
-    from metro_exudyn.studies.compare import compare as run_compare
-    tracks = tuple(track) if isinstance(track, (list, tuple)) else (track,)
-    tracks = tuple(_model_file("track", t, load_track) for t in tracks)
-    vehicle = _model_file("vehicle", vehicle, load_vehicle)
-    roughness = _model_file("roughness", roughness, load_roughness)
-    settings = CompareSettings(tracks=tracks, roughness=roughness, vehicle=vehicle,
-                               speed=_speed(speed_kmh), duration=duration_s, run_in=run_in_s, seeds=seeds, mode=mode,
-                               segment_s=segment_s, dt=dt_s, workers=workers)
-    settings.validate()
-    settings.ride_settings(1)          # ride-side checks (dt, run-in) before any work
-    try:
-        return CompareRun(run_compare(settings, progress))
-    except RuntimeError as e:          # a diverged ride
-        raise ModelError(str(e)) from None
-
-
-def _model_file(kind: str, value, load: Callable) -> str:
-    """What a worker process loads ``value`` from: a name or file as given, or a loaded model's file
-    (by name for an embedded model) when the model is what that file holds."""
-    if isinstance(value, (str, Path)):
-        return str(value)
-    source = getattr(value, "source", "")
-    if not source or not Path(source).is_file():
-        raise ModelError(f"{kind} {type(value).__name__} not allowed in compare: it has no model file "
-                         "(allowed: a model name, a file, or a loaded model)")
-    if load(source) != value:
-        raise ModelError(f"{kind} {type(value).__name__}: differs from its file {source} (changed after loading?); "
-                         "compare's rides load their models from files (allowed: a model name, a file, or a loaded "
-                         "model as its file holds it)")
-    from metro_exudyn.model.config import models_dir
-    embedded = models_dir() / kind / Path(source).name
-    return Path(source).stem if embedded.is_file() and embedded.resolve() == Path(source).resolve() else str(source)
 
 
 def fatigue(ride: RideRun | str | Path | None = None, *, sn_curve="spring_steel", residue: str = "half",
@@ -255,6 +203,7 @@ def fatigue(ride: RideRun | str | Path | None = None, *, sn_curve="spring_steel"
     -------
     FatigueRun
     """
+    from metro_exudyn.api.fatigue_run import run_fatigue
     options = {"track": track, "roughness": roughness, "vehicle": vehicle, "speed_kmh": speed_kmh,
                "duration_s": duration_s, "seed": seed, "dt_s": dt_s}
     given = {k: v for k, v in options.items() if v is not None}

@@ -1,10 +1,21 @@
-"""The result of :func:`metro_exudyn.compare`: time domain against frequency domain, band by band."""
+"""Time domain against frequency domain, band by band: :func:`compare` (``metro_exudyn.compare``) and
+its result."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 from metro_exudyn.api.values import Spectrum, check_choice
 from metro_exudyn.model.config import ModelError
+from metro_exudyn.model.units import KMH
+from metro_exudyn.parts.roughness import load_roughness
+from metro_exudyn.parts.track import load_track
+from metro_exudyn.parts.vehicle import load_vehicle
+from metro_exudyn.solvers.ride import RideSettings
+from metro_exudyn.studies.compare import CompareSettings
+
+_RIDE = RideSettings()
+_COMPARE = CompareSettings()
 
 
 class CompareRun:
@@ -97,3 +108,77 @@ def _si_unit(name: str) -> str:
     from metro_exudyn.studies.compare import QUANTITIES
     kind = next(q.kind for q in QUANTITIES if q.name == name)
     return {"stress": "Pa", "contact": "N", "roughness": "m"}[kind]
+
+
+def compare(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / KMH, vehicle="metro_b", *,
+            mode: str = _COMPARE.mode, duration_s: float = _COMPARE.duration, run_in_s: float = _COMPARE.run_in,
+            seeds: int = _COMPARE.seeds, segment_s: float = _COMPARE.segment_s, dt_s: float | None = None,
+            workers: int = _COMPARE.workers, progress: Callable[[str], None] | None = None) -> CompareRun:
+    """Time domain against frequency domain, 1/3-octave band by band (as ``metro-exudyn compare``).
+
+    Parameters
+    ----------
+    track : str, path, Track or a list of them
+        Track names, TOML files or :func:`load_track` results.
+    roughness : str, path or RoughnessSpec
+        A roughness spectrum (the rides realise it with seeds 1..``seeds``).
+    speed_kmh : float
+        Running speed [km/h].
+    vehicle : str, path or Vehicle
+        The rides run in worker processes that load their models from files, so a loaded model
+        (track, vehicle, roughness) must be what its file holds (one changed with
+        ``dataclasses.replace`` raises ModelError: write it to a TOML file instead).
+    mode : {"like-for-like", "model-form"}
+        like-for-like: linearised-contact ride against the viscous frequency model on the ride's
+        modal track (isolates the solution methods); model-form: the default Hertz ride against
+        the paper's hysteretic model on the infinite rail.
+    duration_s, run_in_s : float
+        Simulated and discarded time per seed [s].
+    seeds : int
+        Rides per track (seeds 1..N), averaged.
+    segment_s : float
+        Welch segment [s].
+    dt_s : float, optional
+        Ride time step [s] (default: the ride's).
+    workers : int
+        Parallel ride processes.
+    progress : callable, optional
+        Called with progress messages.
+
+    Returns
+    -------
+    CompareRun
+    """
+    from metro_exudyn.api import _speed
+    from metro_exudyn.studies.compare import compare as run_compare
+    tracks = tuple(track) if isinstance(track, (list, tuple)) else (track,)
+    tracks = tuple(_model_file("track", t, load_track) for t in tracks)
+    vehicle = _model_file("vehicle", vehicle, load_vehicle)
+    roughness = _model_file("roughness", roughness, load_roughness)
+    settings = CompareSettings(tracks=tracks, roughness=roughness, vehicle=vehicle,
+                               speed=_speed(speed_kmh), duration=duration_s, run_in=run_in_s, seeds=seeds, mode=mode,
+                               segment_s=segment_s, dt=dt_s, workers=workers)
+    settings.validate()
+    settings.ride_settings(1)          # ride-side checks (dt, run-in) before any work
+    try:
+        return CompareRun(run_compare(settings, progress))
+    except RuntimeError as e:          # a diverged ride
+        raise ModelError(str(e)) from None
+
+
+def _model_file(kind: str, value, load: Callable) -> str:
+    """What a worker process loads ``value`` from: a name or file as given, or a loaded model's file
+    (by name for an embedded model) when the model is what that file holds."""
+    if isinstance(value, (str, Path)):
+        return str(value)
+    source = getattr(value, "source", "")
+    if not source or not Path(source).is_file():
+        raise ModelError(f"{kind} {type(value).__name__} not allowed in compare: it has no model file "
+                         "(allowed: a model name, a file, or a loaded model)")
+    if load(source) != value:
+        raise ModelError(f"{kind} {type(value).__name__}: differs from its file {source} (changed after loading?); "
+                         "compare's rides load their models from files (allowed: a model name, a file, or a loaded "
+                         "model as its file holds it)")
+    from metro_exudyn.model.config import models_dir
+    embedded = models_dir() / kind / Path(source).name
+    return Path(source).stem if embedded.is_file() and embedded.resolve() == Path(source).resolve() else str(source)
