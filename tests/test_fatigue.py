@@ -115,8 +115,11 @@ def test_knee_behaviour(sn):
 
 def test_knee_amplitude_reproduces_fkm_estimate(sn):
     # README.md derivation: f_W,sigma f_W,tau R_m K_R,tau K_V, K_R,tau = 1 - f_W,tau a_R lg(Rz) lg(2 R_m / 400)
+    import tomllib
     k_r = 1 - 0.577 * 0.22 * math.log10(50) * math.log10(2 * 1600 / 400)
-    assert k_r == pytest.approx(0.805, abs=5e-4)
+    # the data file's provenance states the roughness factor it was built with: the formula's, to 3 digits
+    provenance = tomllib.loads(open(sn.source).read())["sn_curve"]["knee_amplitude"]["provenance"]
+    assert f"* {k_r:.3f} (R_z = 50 um)" in provenance, provenance
     assert 0.45 * 0.577 * 1600e6 * k_r * 1.10 == pytest.approx(sn.knee_amplitude_Pa, rel=2e-3)
 
 
