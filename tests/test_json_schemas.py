@@ -1,0 +1,229 @@
+"""Every command's ``--json`` validates against its shipped schema (issue 25, item 6).
+
+Each test runs the command in-process with cheap settings, parses what ``--json`` printed and
+validates it against ``src/metro_exudyn/output/schemas/<command>.schema.json``. The schemas set
+``additionalProperties: false`` everywhere, so a key renamed or added in a summary fails here until
+its schema says so; ``test_renamed_key_fails`` shows that this bites.
+"""
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import re
+from importlib.resources import files
+
+import pytest
+from jsonschema import Draft202012Validator, ValidationError
+
+from metro_exudyn.cli.main import COMMANDS as CLI_COMMANDS
+from metro_exudyn.cli.main import main
+from metro_exudyn.output.schemas import COMMANDS, load_schema, validate_summary, validator
+
+SCHEMA_DIR = files("metro_exudyn.output.schemas")
+
+
+def run_json(*argv: str) -> dict:
+    """``metro-exudyn ARGV --json`` in this process: the parsed summary (exit code 0 asserted)."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = main([*argv, "--json"])
+    assert code == 0, argv
+    return json.loads(out.getvalue())
+
+
+@pytest.fixture(scope="module")
+def short_ride(tmp_path_factory):
+    """One 4 s ride written with --out (and one --set, so the summary carries files, out_dir and
+    overrides): the ride test validates its summary, the fatigue test reads its run directory."""
+    run_dir = tmp_path_factory.mktemp("schemas") / "ride"
+    summary = run_json("ride", "--duration", "4", "--no-progress", "--out", str(run_dir),
+                       "--set", "vehicle.wheelset.mass=800")
+    return summary, run_dir
+
+
+# --- the schema files themselves ---------------------------------------------------------------
+
+def test_every_command_has_a_schema_and_nothing_else_is_shipped():
+    shipped = {f.name for f in SCHEMA_DIR.iterdir() if f.name.endswith(".schema.json")}
+    assert set(COMMANDS) == set(CLI_COMMANDS)
+    assert shipped == {f"{c}.schema.json" for c in (*COMMANDS, "common")}
+
+
+def _refs(node):
+    if isinstance(node, dict):
+        if "$ref" in node:
+            yield node["$ref"]
+        for v in node.values():
+            yield from _refs(v)
+    elif isinstance(node, list):
+        for v in node:
+            yield from _refs(v)
+
+
+@pytest.mark.parametrize("name", [*COMMANDS, "common"])
+def test_schema_is_valid_draft_2020_12_and_its_refs_resolve(name):
+    schema = load_schema(name)
+    assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema"
+    Draft202012Validator.check_schema(schema)
+    resolver = validator(name)._resolver
+    refs = set(_refs(schema))
+    assert refs, name                          # every schema shares shapes through $ref
+    for ref in refs:
+        resolver.lookup(ref)                   # raises on a dangling reference
+
+
+def _objects(node, path="#"):
+    if isinstance(node, dict):
+        if node.get("type") == "object":
+            yield path, node
+        for k, v in node.items():
+            yield from _objects(v, f"{path}/{k}")
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _objects(v, f"{path}/{i}")
+
+
+@pytest.mark.parametrize("name", [*COMMANDS, "common"])
+def test_every_object_is_closed_and_every_number_has_a_unit(name):
+    """additionalProperties false on every object; keys that are data (track names, bands, model
+    paths) go through patternProperties, which the object's description explains."""
+    schema = load_schema(name)
+    for path, obj in _objects(schema):
+        assert obj.get("additionalProperties") is False, path
+        if "patternProperties" in obj:
+            assert "data" in obj.get("description", ""), path
+
+    def numbers(node, path="#"):
+        if isinstance(node, dict):
+            t = node.get("type")
+            if t in ("number", "integer") or (isinstance(t, list) and ({"number", "integer"} & set(t))):
+                yield path, node
+            for k, v in node.items():
+                yield from numbers(v, f"{path}/{k}")
+        elif isinstance(node, list):
+            for i, v in enumerate(node):
+                yield from numbers(v, f"{path}/{i}")
+
+    for path, num in numbers(schema):
+        text = num.get("description", "")
+        assert re.search(r"\[[^\]]+\]|dimensionless|count", text), f"{path}: no unit in {text!r}"
+
+
+def test_renamed_key_fails():
+    summary = run_json("spring")
+    validate_summary("spring", summary)
+    renamed = json.loads(json.dumps(summary))
+    renamed["dynamic_stiffness"]["inner"]["k11_N_per_m"] = renamed["dynamic_stiffness"]["inner"].pop("k11_abs_N_per_m")
+    with pytest.raises(ValidationError, match="k11"):
+        validate_summary("spring", renamed)
+    added = {**summary, "pad_stiffness_kN_per_m": summary["pad_stiffness_N_per_m"] / 1e3}
+    with pytest.raises(ValidationError, match="pad_stiffness_kN_per_m"):
+        validate_summary("spring", added)
+    with pytest.raises(ValidationError):       # a warning is a line of text, nothing else
+        validate_summary("spring", {**summary, "warnings": [{"message": "x"}]})
+    validate_summary("spring", {**summary, "warnings": ["a model warning"]})
+
+
+def test_a_negative_frequency_fails():
+    summary = run_json("track", "--track", "slab60")
+    summary["tracks"]["slab60"]["p2_frequency_Hz"] = -1.0
+    with pytest.raises(ValidationError, match="minimum"):
+        validate_summary("track", summary)
+
+
+# --- one test per command ------------------------------------------------------------------------
+
+def test_ride(short_ride):
+    summary, _ = short_ride
+    assert summary["warnings"] and "overrides" in summary["inputs"] and "files" in summary
+    validate_summary("ride", summary)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("options", [["--moving"], ["--spring-model", "helix"]], ids=["moving", "helix"])
+def test_ride_options_with_their_own_keys(options):
+    summary = run_json("ride", "--duration", "4", "--no-progress", *options)
+    assert ("moving" in summary) or summary.get("spring_model") == "helix"
+    validate_summary("ride", summary)
+
+
+def test_ride_maxwell_on_a_measured_profile(tmp_path):
+    """A measured profile has no wavelength band (roughness_band_m null); --damping maxwell records
+    its fitted series in place of the string 'viscous'."""
+    x = [i * 0.01 for i in range(14_000)]     # 140 m >= 25 m/s x 4 s + wheel spread + 2 m, 10 mm spacing
+    profile = tmp_path / "profile.csv"
+    profile.write_text("x_m,z_m\n" + "\n".join(f"{a:.2f},{1e-4 * ((a * 7.0) % 1.0 - 0.5):.6e}" for a in x) + "\n")
+    summary = run_json("ride", "--duration", "4", "--no-progress", "--roughness", str(profile), "--damping", "maxwell")
+    assert summary["inputs"]["model"]["roughness_band_m"] is None and "series" in summary["inputs"]["model"]["damping"]
+    validate_summary("ride", summary)
+
+
+@pytest.mark.parametrize("options", [[], ["--model", "helix"]], ids=["chain", "helix"])
+def test_spring(options):
+    validate_summary("spring", run_json("spring", *options))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("options", [["--calibrate"], ["--calibrate", "--reference", "helix"]], ids=["paper", "helix"])
+def test_spring_calibrate(options):
+    summary = run_json("spring", *options)
+    assert "calibration" in summary
+    validate_summary("spring", summary)
+
+
+@pytest.mark.parametrize("options", [[], ["--wheel", "mass", "--damping", "maxwell"]], ids=["vehicle-wheel", "mass"])
+def test_track(options):
+    validate_summary("track", run_json("track", *options))
+
+
+def test_vehicle():
+    validate_summary("vehicle", run_json("vehicle"))
+
+
+def test_frequency():
+    """Two tracks: the summary then carries track_ratios_at_peak with its '<track>_to_<track>' keys."""
+    summary = run_json("frequency", "--track", "slab60,booted")
+    assert "slab60_to_booted" in summary["track_ratios_at_peak"]
+    validate_summary("frequency", summary)
+
+
+def test_fatigue_from_the_ride(short_ride):
+    _, run_dir = short_ride
+    validate_summary("fatigue", run_json("fatigue", "--from", str(run_dir), "--scatter-records", "0"))
+
+
+@pytest.mark.slow
+def test_fatigue_running_its_own_ride():
+    validate_summary("fatigue", run_json("fatigue", "--duration", "4", "--scatter-records", "20"))
+
+
+def test_sweep():
+    summary = run_json("sweep", "--param", "spring.variant=baseline,high_surge", "--param", "vehicle.wheelset.mass=700,800",
+                       "--domain", "frequency", "--workers", "1", "--no-progress")
+    assert summary["variants"] and "vehicle_wheelset_mass_kg" in summary["rows"][0]
+    validate_summary("sweep", summary)
+
+
+@pytest.mark.slow
+def test_compare():
+    validate_summary("compare", run_json("compare", "--duration", "6", "--seeds", "1", "--workers", "1", "--no-progress"))
+
+
+@pytest.mark.slow
+def test_paper():
+    validate_summary("paper", run_json("paper", "--quick"))
+
+
+def test_assess_frequency_domain():
+    validate_summary("assess", run_json("assess", "--domain", "frequency", "--workers", "1"))
+
+
+@pytest.mark.slow
+def test_assess_time_domain():
+    validate_summary("assess", run_json("assess", "--quick", "--seeds", "1", "--workers", "2"))
+
+
+@pytest.mark.slow
+def test_uncertainty():
+    validate_summary("uncertainty", run_json("uncertainty", "--quick", "--workers", "2"))
