@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: ride test benchmark clean
+.PHONY: ride test golden benchmark clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -21,6 +21,10 @@ test: $(VENV)/.installed
 	$(BIN)/ruff check src tests scripts
 	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
+
+# re-record the prediction goldens (tests/regression); refused without a new docs/model_changes.md entry
+golden: $(VENV)/.installed
+	$(BIN)/python tests/regression/record.py
 
 benchmark: $(VENV)/.installed
 	$(BIN)/python scripts/benchmark.py

@@ -1,0 +1,31 @@
+"""Change detectors for every command's predictions: each case's --json summary against its golden
+file, quantity by quantity, with the tolerance recorded beside each value (golden.py).  A failure
+prints the table of what moved; a deliberate change is recorded with a docs/model_changes.md entry
+and `make golden`."""
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+from golden import CASES, compare, flatten, load_golden, table
+
+# cases that take more than a few seconds alone (the whole file: see README "Regression suite")
+SLOW = {"ride", "fatigue", "compare", "paper_quick", "assess_quick", "assess_frequency", "uncertainty_quick",
+        "ride_moving", "ride_helix", "spring_helix"}
+REPORT = os.environ.get("METRO_EXUDYN_REGRESSION_REPORT")   # scripts/mutation_check.py reads what moved
+
+
+def _report(case: str, rows) -> None:
+    if REPORT:
+        with open(REPORT, "a", encoding="utf-8") as f:
+            f.write(json.dumps({"case": case, "moved": [r.quantity for r in rows]}) + "\n")
+
+
+@pytest.mark.parametrize("case", [pytest.param(c.name, marks=[pytest.mark.slow] if c.name in SLOW else [])
+                                  for c in CASES])
+def test_predictions_match_golden(case, summaries):
+    golden = load_golden(case)
+    rows = compare(golden, flatten(summaries[case].result()))
+    _report(case, rows)
+    assert not rows, "\n" + table(case, golden, rows)
