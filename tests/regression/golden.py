@@ -33,8 +33,10 @@ LONG_LIST = 24            # longer numeric lists are kept as their summary (len,
 
 # Keys that describe the run, not the model's answer: the echoed inputs (the model description
 # itself, which a change of a model file would trivially "catch"), timings and file locations.
-SKIPPED_KEYS = {"inputs", "wall_time_s", "sim_seconds_per_wall_second", "warnings", "wall_s", "cpu_s",
-                "elapsed_s", "version", "exudyn_version", "source", "out", "files", "run_dir", "path"}
+# The echoed inputs are ``inputs``/``record`` (the run record), ``duty``, ``sn_curve``, ``ranges`` and ``provenance``.
+SKIPPED_KEYS = {"inputs", "record", "duty", "sn_curve", "ranges", "provenance", "wall_time_s", "sim_seconds_per_wall_second",
+                "timings_s", "warnings", "wall_s", "cpu_s", "elapsed_s", "version", "exudyn_version", "source", "out", "out_dir",
+                "files", "run_dir", "path"}
 SKIPPED_SUFFIXES = ("_wall_s", "_wall_time_s", "_seconds_per_wall_second", "_file", "_dir", "_path")
 
 
