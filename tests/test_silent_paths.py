@@ -168,3 +168,102 @@ def test_uncertainty_plausibility_rejects_a_nan_spring_set_load():
     for loads in ([math.nan] + [preload] * 3, [preload, math.nan, preload, preload]):
         found = plausibility_violations(v, SimpleNamespace(spring_set_load_N=loads), modes)
         assert found == [f"spring-set static load nan kN (allowed {preload / 1e3:g} kN +- 2 %)"]
+
+
+# --- follow-ups: option pairs the command line used to drop -----------------------------------------
+
+def _exit_2_with_one_line(capsys, argv: list[str]) -> str:
+    """Run the CLI, assert exit 2, nothing on stdout and one stderr line; return that line."""
+    from metro_exudyn.cli.main import main
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1, err
+    return err.strip()
+
+
+def _run_json(argv: list[str]) -> dict:
+    import contextlib
+    import io
+    import json
+
+    from metro_exudyn.cli.main import main
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main([*argv, "--json"]) == 0
+    return json.loads(out.getvalue())
+
+
+def test_helix_ride_with_chain_runs_the_chain_on_the_helix_rides_models(monkeypatch):
+    """--set reaches the comparison chain ride: both rides get the same overridden vehicle and track
+    objects (before, the chain ride loaded --vehicle and --track afresh, without the overrides)."""
+    import metro_exudyn.cli.commands.ride as ride_command
+    import metro_exudyn.cli.commands.ride_helix as ride_helix
+    calls = []
+
+    def fake_ride(track, roughness, vehicle, settings, progress=None):
+        calls.append((track, vehicle, settings.spring_model))
+        return SimpleNamespace(info={"roughness_spec": object()})
+    monkeypatch.setattr(ride_command, "simulate_ride", fake_ride)
+    monkeypatch.setattr(ride_helix, "helix_ride_output",
+                        lambda res, out, force, chain=None, overrides=None: ({"overrides": overrides}, ""))
+    summary = _run_json(["ride", "--spring-model", "helix", "--with-chain", "--duration", "4", "--no-progress",
+                         "--set", "vehicle.wheelset.mass=800", "--set", "track.fastener.stiffness=40e6"])
+    (helix_track, helix_vehicle, helix), (chain_track, chain_vehicle, chain) = calls
+    assert (helix, chain) == ("helix", "chain")
+    assert helix_vehicle.wheelset_mass == 800.0 and helix_track.fastener.stiffness == 40e6
+    assert chain_vehicle is helix_vehicle and chain_track is helix_track
+    assert summary["overrides"] == {"vehicle.wheelset.mass": 800.0, "track.fastener.stiffness": 40e6}
+
+
+@pytest.mark.slow
+def test_helix_ride_with_chain_and_set_matches_the_chain_ride_with_the_same_set():
+    """End to end (about 15 s): the chain ride inside `--spring-model helix --with-chain --set` reports
+    the static stress of `ride --set` with the same override (vehicle.car_body.mass moves the static
+    load on the springs), and the helix record lists the override."""
+    from metro_exudyn.output.schemas import validate_summary
+    changed = ["--duration", "4", "--no-progress", "--set", "vehicle.car_body.mass=14000"]
+    both = _run_json(["ride", "--spring-model", "helix", "--with-chain", *changed])
+    chain = _run_json(["ride", *changed])
+    validate_summary("ride", both)
+    assert both["inputs"]["overrides"] == {"vehicle.car_body.mass": 14000.0}
+    assert both["inputs"]["model"]["vehicle"]["car_body_mass"] == 14000.0
+    static = {(r["spring"], r["end"]): r["static_MPa"] for r in chain["stress_locations"] if r["axle_box"] == 1}
+    for r in both["chain"]["stress_locations"]:
+        assert r["static_MPa"] == pytest.approx(static[(r["spring"], r["end"])], rel=1e-9)
+
+
+def test_with_chain_without_the_helix_ride_is_refused(capsys):
+    line = _exit_2_with_one_line(capsys, ["ride", "--with-chain", "--duration", "4", "--json"])
+    assert line == ("metro-exudyn ride: error: --with-chain without --spring-model helix: not allowed "
+                    "(allowed: --with-chain with --spring-model helix; the chain ride is the default)")
+
+
+def test_mat_with_the_helix_ride_is_refused(capsys):
+    """The helix ride writes summary.json and spectra.csv only: --mat was dropped without a word."""
+    line = _exit_2_with_one_line(capsys, ["ride", "--spring-model", "helix", "--mat", "--duration", "4", "--json"])
+    assert line.startswith("metro-exudyn ride: error: --mat with --spring-model helix: not supported "
+                           "(allowed: --mat with --spring-model chain")
+
+
+def _profile_csv(path):
+    x = [i * 0.01 for i in range(14_000)]     # 140 m >= 25 m/s x 4 s + wheel spread + 2 m, 10 mm spacing
+    path.write_text("x_m,z_m\n" + "\n".join(f"{a:.2f},{1e-4 * ((a * 7.0) % 1.0 - 0.5):.6e}" for a in x) + "\n")
+    return path
+
+
+def test_explicit_seed_on_a_measured_profile_warns_and_no_seed_is_recorded(tmp_path):
+    """A measured profile has no realisation: --seed 3 warns that it is unused, and the record's
+    seed is null (it said 1, the default, as if a seed had realised the roughness)."""
+    profile = str(_profile_csv(tmp_path / "profile.csv"))
+    given = _run_json(["ride", "--duration", "4", "--no-progress", "--roughness", profile, "--seed", "3"])
+    unused = [w for w in given["warnings"] if w.startswith("--seed 3: not used")]
+    assert unused == [f"--seed 3: not used (--roughness {profile} is a measured profile, not a spectrum to realise)"]
+    assert given["inputs"]["seed"] is None and given["inputs"]["model"]["roughness_kind"] == "measured profile"
+    default = _run_json(["ride", "--duration", "4", "--no-progress", "--roughness", profile])
+    assert not [w for w in default["warnings"] if "--seed" in w] and default["inputs"]["seed"] is None
+
+
+def test_seed_on_a_spectrum_is_used_and_recorded():
+    realised = _run_json(["ride", "--duration", "4", "--no-progress", "--seed", "3"])
+    assert realised["inputs"]["seed"] == 3 and realised["inputs"]["model"]["settings"]["seed"] == 3
+    assert not [w for w in realised["warnings"] if "--seed" in w]

@@ -99,10 +99,15 @@ def roughness_source(res) -> dict:
             "roughness_kind": "measured profile"}
 
 
+def realisation_seed(res) -> int | None:
+    """The seed the roughness was realised with; None for a measured profile (nothing random enters)."""
+    return None if res.info.get("roughness_spec") is None else res.settings.seed
+
+
 def ride_summary(res) -> dict:
     s = summarise(res)
     wall = res.wall_time_s
-    return {"inputs": run_record(seed=res.settings.seed, settings=res.settings, vehicle=res.vehicle,
+    return {"inputs": run_record(seed=realisation_seed(res), settings=res.settings, vehicle=res.vehicle,
                                  track=res.info["track"], roughness=res.info["roughness"],
                                  roughness_band_m=res.info["roughness_band_m"],
                                  damping=res.info.get("maxwell", res.info.get("damping")),

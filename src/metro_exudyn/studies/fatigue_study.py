@@ -26,8 +26,8 @@ def check_options(annual_km: float, scatter_records: int) -> None:
 
 def ride_inputs(res) -> dict:
     """The run record of the ride a fatigue analysis starts from (as the ride's summary.json records it)."""
-    from metro_exudyn.analysis.ride_summary import roughness_source
-    return run_record(seed=res.settings.seed, settings=res.settings, vehicle=res.vehicle, track=res.info["track"],
+    from metro_exudyn.analysis.ride_summary import realisation_seed, roughness_source
+    return run_record(seed=realisation_seed(res), settings=res.settings, vehicle=res.vehicle, track=res.info["track"],
                       roughness=res.info["roughness"], roughness_band_m=res.info["roughness_band_m"],
                       **roughness_source(res))
 

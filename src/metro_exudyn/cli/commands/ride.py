@@ -10,7 +10,7 @@ from metro_exudyn.api.overrides import model_file_path, models_with_overrides, o
 from metro_exudyn.api.ride_analysis import psd_bin_interval_dB, ride_warnings, simulate_ride, summarise_ride
 from metro_exudyn.api.settings import SPRING_NAMES, RideSettings
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
-from metro_exudyn.model.config import warn
+from metro_exudyn.model.config import ModelError, warn
 from metro_exudyn.model.units import KMH
 from metro_exudyn.output.files import check_out_dir, write_run_dir
 from metro_exudyn.output.headers import analysed, ride_case
@@ -30,7 +30,8 @@ def add_arguments(parser):
     parser.add_argument("--duration", type=float, default=RideSettings.duration,
                         help=f"simulated time incl. run-in [s] (default {RideSettings.duration:g})")
     parser.add_argument("--run-in", type=float, default=RideSettings.run_in, help="discarded start [s]")
-    parser.add_argument("--seed", type=int, default=RideSettings.seed, help="roughness realisation seed")
+    parser.add_argument("--seed", type=int, default=None,
+                        help=f"roughness realisation seed (default {RideSettings.seed}; a measured profile CSV has none)")
     parser.add_argument("--dt", type=float, default=RideSettings.dt, help="time step [s]")
     parser.add_argument("--output-rate", type=float, default=RideSettings.output_rate, help="recorded samples/s [Hz]")
     parser.add_argument("--contact", default="hertz", choices=("hertz", "linear"),
@@ -43,7 +44,7 @@ def add_arguments(parser):
                         help="override one model value (repeatable), dotted path as in the model files, SI "
                              "units, e.g. vehicle.wheelset.mass=900 or track.fastener.stiffness=40e6 (the "
                              "paths of 'metro-exudyn sweep --param')")
-    parser.add_argument("--mat", action="store_true", help="also write the histories as MATLAB .mat")
+    parser.add_argument("--mat", action="store_true", help="also write the histories as MATLAB .mat (spring chains only)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--spring-model", default="chain", choices=("chain", "helix"),
                         help="spring chains (default) or Craig-Bampton helical-wire springs (stress along the wire, coil gaps)")
@@ -51,9 +52,21 @@ def add_arguments(parser):
                         help="with --spring-model helix: also run the chain ride and draw both side by side")
 
 
+def check_option_pairs(args) -> None:
+    """Options the chosen spring model would ignore are refused, before any work."""
+    helix = getattr(args, "spring_model", "chain") == "helix"
+    if getattr(args, "with_chain", False) and not helix:
+        raise ModelError("--with-chain without --spring-model helix: not allowed "
+                         "(allowed: --with-chain with --spring-model helix; the chain ride is the default)")
+    if getattr(args, "mat", False) and helix:
+        raise ModelError("--mat with --spring-model helix: not supported (allowed: --mat with --spring-model chain; "
+                         "the helix ride writes summary.json and spectra.csv)")
+
+
 def settings_from_args(args) -> RideSettings:
     s = RideSettings(speed=args.speed * KMH, duration=args.duration, run_in=args.run_in, dt=args.dt,
-                     output_rate=args.output_rate, seed=args.seed, contact=args.contact,
+                     output_rate=args.output_rate, seed=RideSettings.seed if args.seed is None else args.seed,
+                     contact=args.contact,
                      coupling="moving" if args.moving else "fixed", damping=args.damping,
                      spring_model=getattr(args, "spring_model", "chain"))
     s.validate()
@@ -107,7 +120,15 @@ def text_summary(s: dict) -> str:
     return "\n".join(lines)
 
 
+def warn_unused_seed(args, res) -> None:
+    """A measured profile is run as measured: an explicit --seed has nothing to realise."""
+    if args.seed is not None and res.info.get("roughness_spec") is None:
+        warn(f"--seed {args.seed}: not used (--roughness {args.roughness} is a measured profile, not a spectrum "
+             "to realise)")
+
+
 def run(args):
+    check_option_pairs(args)
     out = check_out_dir(args.out, args.force)
     settings = settings_from_args(args)
     progress, bar = _progress(args.no_progress or args.json)
@@ -119,16 +140,19 @@ def run(args):
     finally:
         if bar is not None:
             bar.close()
+    warn_unused_seed(args, res)
+    changed = {model_file_path(k): v for k, v in overrides}
     if settings.spring_model == "helix":
         from dataclasses import replace
 
         from metro_exudyn.cli.commands.ride_helix import helix_ride_output
-        chain = (simulate_ride(args.track, args.roughness, args.vehicle, replace(settings, spring_model="chain"))
+        # the comparison runs the models the helix ride ran, --set overrides included
+        chain = (simulate_ride(track, args.roughness, vehicle, replace(settings, spring_model="chain"))
                  if args.with_chain else None)
-        return helix_ride_output(res, out, args.force, chain)
+        return helix_ride_output(res, out, args.force, chain, changed)
     summary = summarise_ride(res)
     if overrides:
-        summary["inputs"]["overrides"] = {model_file_path(k): v for k, v in overrides}
+        summary["inputs"]["overrides"] = changed
     for message in ride_warnings(summary):
         warn(message)
     if out is not None:

@@ -2,7 +2,7 @@
 (:func:`metro_exudyn.api.ride_analysis.helix_ride_summary`)."""
 from __future__ import annotations
 
-from metro_exudyn.api.ride_analysis import helix_ride_summary, ride_summary
+from metro_exudyn.api.ride_analysis import helix_ride_summary, realisation_seed, ride_summary
 from metro_exudyn.model.record import run_record
 from metro_exudyn.output.files import staged_dir, write_csv, write_json
 
@@ -29,12 +29,15 @@ def helix_text(s: dict) -> str:
     return "\n".join(lines)
 
 
-def helix_ride_output(res, out, force, chain=None):
-    """``chain``: the same ride with spring chains (``--with-chain``) for the side-by-side figure."""
+def helix_ride_output(res, out, force, chain=None, overrides=None):
+    """``chain``: the same ride with spring chains (``--with-chain``) for the side-by-side figure;
+    ``overrides``: {model path: value} of ``--set``, recorded as the chain ride records them."""
     summary = helix_ride_summary(res)
     psd = summary.pop("_psd")
-    summary["inputs"] = run_record(seed=res.settings.seed, settings=res.settings, vehicle=res.vehicle,
+    summary["inputs"] = run_record(seed=realisation_seed(res), settings=res.settings, vehicle=res.vehicle,
                                    track=res.info["track"], roughness=res.info["roughness"])
+    if overrides:
+        summary["inputs"]["overrides"] = dict(overrides)
     text = helix_text(summary)
     chain_summary = None
     if chain is not None:
