@@ -267,3 +267,23 @@ def test_seed_on_a_spectrum_is_used_and_recorded():
     realised = _run_json(["ride", "--duration", "4", "--no-progress", "--seed", "3"])
     assert realised["inputs"]["seed"] == 3 and realised["inputs"]["model"]["settings"]["seed"] == 3
     assert not [w for w in realised["warnings"] if "--seed" in w]
+
+
+# --- assess --duration 0 ------------------------------------------------------------------------------
+
+def test_assess_duration_zero_is_not_the_default():
+    """`args.duration or default` read 0 as 'not given' and ran 62 s rides."""
+    from argparse import Namespace
+
+    from metro_exudyn.cli.commands.assess import _settings
+    args = Namespace(domain="time", quick=False, seeds=None, damping=None)
+    for duration in (0.0, -1.0, math.nan, 2.0):
+        with pytest.raises(ModelError, match=r"^--duration: .* s must be longer than the run-in \(2 s\)$"):
+            _settings(Namespace(**vars(args), duration=duration))
+    assert _settings(Namespace(**vars(args), duration=None)).duration == RideSettings.duration
+    assert _settings(Namespace(**vars(args), duration=12.0)).duration == 12.0
+
+
+def test_assess_duration_zero_exits_2_with_one_line(capsys):
+    line = _exit_2_with_one_line(capsys, ["assess", "--duration", "0", "--workers", "1", "--json"])
+    assert line == "metro-exudyn assess: error: --duration: 0 s must be longer than the run-in (2 s)"

@@ -25,7 +25,9 @@ def add_arguments(parser):
                         help="survival probability of the lower bound (default: the S-N file's, 0.975)")
     parser.add_argument("--quick", action="store_true",
                         help=f"time domain: {QUICK_DURATION_S:g} s rides instead of {RideSettings.duration:g} s")
-    parser.add_argument("--duration", type=float, default=None, help="time domain: simulated time per ride [s]")
+    parser.add_argument("--duration", type=float, default=None,
+                        help=f"time domain: simulated time per ride incl. the {RideSettings.run_in:g} s run-in [s] "
+                             f"(default {RideSettings.duration:g})")
     parser.add_argument("--damping", default=None, choices=SWEEP_DAMPING_MODELS,
                         help="frequency domain: hysteretic (paper, default) or viscous (as the time domain integrates)")
 
@@ -41,9 +43,11 @@ def _settings(args) -> SweepSettings:
     if args.domain == "time" and args.damping is not None:
         raise ModelError("--damping: only for --domain frequency (the time domain integrates viscous damping)")
     d = RideSettings()
-    duration = QUICK_DURATION_S if args.quick else (args.duration or d.duration)
-    return SweepSettings(domain=args.domain, duration=duration, run_in=d.run_in, dt=d.dt, contact=d.contact,
-                         damping=args.damping or "hysteretic")
+    duration = QUICK_DURATION_S if args.quick else (d.duration if args.duration is None else args.duration)
+    s = SweepSettings(domain=args.domain, duration=duration, run_in=d.run_in, dt=d.dt, contact=d.contact,
+                      damping=args.damping or "hysteretic")
+    s.validate()          # the ride's own checks: --duration 0 is an error, not the default
+    return s
 
 
 def _text(s: dict) -> str:
