@@ -287,3 +287,46 @@ def test_assess_duration_zero_is_not_the_default():
 def test_assess_duration_zero_exits_2_with_one_line(capsys):
     line = _exit_2_with_one_line(capsys, ["assess", "--duration", "0", "--workers", "1", "--json"])
     assert line == "metro-exudyn assess: error: --duration: 0 s must be longer than the run-in (2 s)"
+
+
+# --- sweep: a fixed value that is also an axis --------------------------------------------------------
+
+@pytest.mark.parametrize("argv, message", [
+    (["--speed", "60", "--param", "speed=40,80"],
+     "--speed 60 with --param speed=...: give one of them (the axis sets the speed of every case)"),
+    (["--track", "booted", "--param", "track=slab60,slab20"],
+     "--track booted with --param track=...: give one of them (the axis sets the track of every case)"),
+    (["--track", "booted"],
+     "--track booted with the default --param track=slab60,slab20,booted: give one of them "
+     "(allowed: --track with another --param axis, or --param track=... alone)"),
+], ids=["speed", "track", "track-default-axes"])
+def test_sweep_fixed_value_that_is_also_an_axis_is_refused(capsys, argv, message):
+    """The axis set every case's value and the option was dropped without a word."""
+    line = _exit_2_with_one_line(capsys, ["sweep", *argv, "--domain", "frequency", "--workers", "1", "--json"])
+    assert line == f"metro-exudyn sweep: error: {message}"
+
+
+def test_sweep_fixed_values_still_reach_the_cases():
+    summary = _run_json(["sweep", "--param", "vehicle.wheelset.mass=700,800", "--speed", "60", "--track", "booted",
+                         "--domain", "frequency", "--workers", "1", "--no-progress"])
+    assert {(r["speed_km_per_h"], r["track"]) for r in summary["rows"]} == {(60.0, "booted")}
+    default = _run_json(["sweep", "--param", "speed=60", "--domain", "frequency", "--workers", "1", "--no-progress"])
+    assert default["rows"][0]["track"] == "slab60" and "track" in default["grid"]["settings"]
+
+
+def test_sweep_help_states_the_effective_defaults(capsys):
+    """--speed and --track default to None (so that a given one can be told apart): --help says what applies."""
+    from metro_exudyn.cli.main import main
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "speed [km/h] when speed is not an axis (default 90)" in text
+    assert "track when track is not an axis (default slab60;" in text
+
+
+def test_api_sweep_refuses_a_fixed_value_that_is_also_an_axis():
+    import metro_exudyn as mx
+    with pytest.raises(ModelError, match=r"^speed_kmh 60 with params speed=\.\.\.: give one of them"):
+        mx.sweep({"speed": [40, 80]}, speed_kmh=60, domain="frequency", workers=1)
+    with pytest.raises(ModelError, match=r"^track slab20 with params track=\.\.\.: give one of them"):
+        mx.sweep("track=slab60,booted", track="slab20", domain="frequency", workers=1)

@@ -139,6 +139,26 @@ def sweep_axes(params: Mapping | list | tuple | str) -> list[str]:
     return [str(p) for p in params]
 
 
+def check_fixed_against_axes(params, given: Mapping[str, tuple[str, object]], axes_option: str = "params",
+                             default_params: bool = False) -> None:
+    """A fixed value that is also a grid axis (``--speed`` with ``--param speed=...``, ``--track``
+    with ``--param track=...``) would be ignored by every case: refused in one line.
+
+    ``given`` maps an axis name to (the option's name, its value) of each fixed value the caller
+    sets (a None value is not set); ``axes_option`` names the axes in the message (``--param`` on
+    the command line); ``default_params``: the axes are the command's default, not given."""
+    axes = {text.partition("=")[0].strip(): text for text in sweep_axes(params)}
+    for name, (option, value) in given.items():
+        if value is None or name not in axes:
+            continue
+        value = f"{value:g}" if isinstance(value, float) else value
+        if default_params:
+            raise ModelError(f"{option} {value} with the default {axes_option} {axes[name]}: give one of them "
+                             f"(allowed: {option} with another {axes_option} axis, or {axes_option} {name}=... alone)")
+        raise ModelError(f"{option} {value} with {axes_option} {name}=...: give one of them "
+                         f"(the axis sets the {name} of every case)")
+
+
 def run_sweep_study(params, settings, seeds: int | None, out_dir, executor: str, workers: int | None,
                     scheduler: str | None, force: bool, progress: bool) -> SweepRun:
     """Make the grid, run its pending cases, write results.csv and the figures (with ``out_dir``)."""
@@ -203,7 +223,7 @@ def _only_for(domain: str, given: dict, needed: str) -> None:
 
 
 def sweep(params, *, seeds: int | None = None, domain: str = "time", roughness="aar5", vehicle="metro_b",
-          speed_kmh: float = 90.0, track="slab60", duration_s: float | None = None, run_in_s: float | None = None,
+          speed_kmh: float | None = None, track=None, duration_s: float | None = None, run_in_s: float | None = None,
           dt_s: float | None = None, contact: str | None = None, damping: str | None = None, out_dir=None,
           force: bool = False, executor: str = "local", workers: int | None = None, scheduler: str | None = None,
           progress: bool = False) -> SweepRun:
@@ -222,10 +242,10 @@ def sweep(params, *, seeds: int | None = None, domain: str = "time", roughness="
         Time-domain rides or the frequency-domain model.
     roughness, vehicle : str or path
         Model names or files (names, not objects: the cases run in worker processes).
-    speed_kmh : float
-        Speed [km/h] when speed is not an axis.
-    track : str or path
-        Track when track is not an axis.
+    speed_kmh : float, optional
+        Speed [km/h] when speed is not an axis (default 90; not allowed with a speed axis).
+    track : str or path, optional
+        Track when track is not an axis (default slab60; not allowed with a track axis).
     duration_s, run_in_s, dt_s : float, optional
         Time domain: simulated time including the run-in, discarded start, time step [s]
         (default: the ride's 62 s, 2 s, 2e-4 s).
@@ -254,9 +274,11 @@ def sweep(params, *, seeds: int | None = None, domain: str = "time", roughness="
                            "seeds": seeds}, "time")
     else:
         _only_for(domain, {"damping": damping}, "frequency")
-    d = RideSettings()
-    settings = SweepSettings(domain=domain, roughness=str(roughness), vehicle=str(vehicle), track=str(track),
-                             speed_km_per_h=speed_kmh, duration=d.duration if duration_s is None else duration_s,
+    check_fixed_against_axes(params, {"speed": ("speed_kmh", speed_kmh), "track": ("track", track)})
+    d, fixed = RideSettings(), SweepSettings()
+    settings = SweepSettings(domain=domain, roughness=str(roughness), vehicle=str(vehicle),
+                             track=fixed.track if track is None else str(track),
+                             speed_km_per_h=fixed.speed_km_per_h if speed_kmh is None else speed_kmh, duration=d.duration if duration_s is None else duration_s,
                              run_in=d.run_in if run_in_s is None else run_in_s, dt=d.dt if dt_s is None else dt_s,
                              contact=contact or d.contact, damping=damping or "hysteretic")
     settings.validate()

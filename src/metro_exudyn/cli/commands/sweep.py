@@ -5,12 +5,13 @@ from __future__ import annotations
 
 from metro_exudyn.api.overrides import model_file_path, sweep_column_name
 from metro_exudyn.api.settings import DOMAINS, EXECUTORS, SWEEP_DAMPING_MODELS, RideSettings, SweepSettings
-from metro_exudyn.api.study_runs import run_sweep_study
+from metro_exudyn.api.study_runs import check_fixed_against_axes, run_sweep_study
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.output.headers import named_model
 
 DEFAULT_PARAMS = ("track=slab60,slab20,booted",)
+FIXED = SweepSettings()      # the speed and track of every case when neither is an axis
 
 
 def add_arguments(parser):
@@ -29,8 +30,11 @@ def add_arguments(parser):
     parser.add_argument("--domain", default="time", choices=DOMAINS, help="time-domain ride or frequency-domain model")
     parser.add_argument("--roughness", default="aar5", help="roughness model (aar1..aar6, corrugation, FILE)")
     parser.add_argument("--vehicle", default="metro_b", help="vehicle model name or TOML file")
-    parser.add_argument("--speed", type=float, default=90.0, help="speed [km/h] when speed is not an axis")
-    parser.add_argument("--track", default="slab60", help="track when track is not an axis")
+    parser.add_argument("--speed", type=float, default=None,
+                        help=f"speed [km/h] when speed is not an axis (default {FIXED.speed_km_per_h:g})")
+    parser.add_argument("--track", default=None,
+                        help=f"track when track is not an axis (default {FIXED.track}; with the default --param, "
+                             "give --param too)")
     parser.add_argument("--duration", type=float, default=None,
                         help=f"time domain: simulated time incl. run-in [s] (default {RideSettings.duration:g})")
     parser.add_argument("--run-in", type=float, default=None,
@@ -55,9 +59,13 @@ def settings_from_args(args) -> SweepSettings:
             raise ModelError(f"{given[0]}: only for --domain time (the frequency domain has no time history)")
     elif args.damping is not None:
         raise ModelError("--damping: only for --domain frequency (the time domain integrates viscous damping)")
+    # a fixed value for a name that is also an axis would be ignored by every case
+    check_fixed_against_axes(args.param or DEFAULT_PARAMS, {"speed": ("--speed", args.speed), "track": ("--track", args.track)},
+                             "--param", default_params=args.param is None)
     d = RideSettings()
-    s = SweepSettings(domain=args.domain, roughness=args.roughness, vehicle=args.vehicle, track=args.track,
-                      speed_km_per_h=args.speed,
+    s = SweepSettings(domain=args.domain, roughness=args.roughness, vehicle=args.vehicle,
+                      track=FIXED.track if args.track is None else args.track,
+                      speed_km_per_h=FIXED.speed_km_per_h if args.speed is None else args.speed,
                       duration=d.duration if args.duration is None else args.duration,
                       run_in=d.run_in if args.run_in is None else args.run_in,
                       dt=d.dt if args.dt is None else args.dt,
