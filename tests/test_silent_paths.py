@@ -330,3 +330,34 @@ def test_api_sweep_refuses_a_fixed_value_that_is_also_an_axis():
         mx.sweep({"speed": [40, 80]}, speed_kmh=60, domain="frequency", workers=1)
     with pytest.raises(ModelError, match=r"^track slab20 with params track=\.\.\.: give one of them"):
         mx.sweep("track=slab60,booted", track="slab20", domain="frequency", workers=1)
+
+
+# --- the API takes a loaded roughness spectrum, as compare does ---------------------------------------
+
+def test_frequency_takes_a_loaded_roughness_as_its_name():
+    """Before: TypeError from open_roughness (a path was expected)."""
+    import metro_exudyn as mx
+    by_name = mx.frequency("slab60", roughness="aar5")
+    loaded = mx.frequency("slab60", roughness=mx.load_roughness("aar5"))
+    assert loaded.summary["inputs"]["model"]["roughness"] == "aar5"
+    rms = [[r["rms_dynamic_MPa"] for r in run.summary["stress_locations"]] for run in (loaded, by_name)]
+    assert rms[0] == rms[1] and len(rms[0]) == 16
+
+
+def test_a_changed_or_foreign_roughness_object_is_a_one_line_error():
+    import dataclasses
+
+    import metro_exudyn as mx
+    changed = dataclasses.replace(mx.load_roughness("aar5"), coherence_length_m=1.0)
+    with pytest.raises(ModelError, match=r"^roughness RoughnessSpec: differs from its file .*aar5\.toml "
+                                         r"\(changed after loading\?\); the run record names"):
+        mx.frequency("slab60", roughness=changed)
+    with pytest.raises(ModelError, match=r"^roughness int not allowed in ride \(allowed: a model name, a file, "
+                                         r"or a load_roughness result\)$"):
+        mx.ride(roughness=12, duration_s=4.0)
+
+
+def test_ride_takes_a_loaded_roughness_as_its_name():
+    import metro_exudyn as mx
+    run = mx.ride(roughness=mx.load_roughness("aar5"), duration_s=4.0)
+    assert run.summary["inputs"]["model"]["roughness"] == "aar5" and run.summary["inputs"]["seed"] == 1

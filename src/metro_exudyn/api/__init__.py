@@ -65,6 +65,19 @@ def __dir__():
 _RIDE = RideSettings()
 
 
+def _roughness_file(roughness, command: str):
+    """A :func:`load_roughness` result by its name or file, as :func:`compare` takes it (the run
+    record names the roughness by its file); names and paths as given; anything else a ModelError."""
+    if isinstance(roughness, (str, Path)):
+        return roughness
+    from metro_exudyn.api.compare_run import _model_file
+    from metro_exudyn.parts.roughness import RoughnessSpec, load_roughness
+    if not isinstance(roughness, RoughnessSpec):
+        raise ModelError(f"roughness {type(roughness).__name__} not allowed in {command} (allowed: a model name, "
+                         "a file, or a load_roughness result)")
+    return _model_file("roughness", roughness, load_roughness, command, "the run record names the roughness by its file")
+
+
 def _speed(speed_kmh: float) -> float:
     if not speed_kmh > 0:
         raise ModelError(f"speed_kmh: {speed_kmh!r} km/h not allowed (allowed: > 0)")
@@ -95,9 +108,9 @@ def ride(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / KMH,
     ----------
     track : str, path or Track
         "slab60", "slab20", "booted", a track TOML file or a :func:`load_track` result.
-    roughness : str or path
+    roughness : str, path or RoughnessSpec
         "aar1".."aar6", "corrugation", a roughness TOML, a 1/3-octave spectrum CSV or a measured
-        profile CSV.
+        profile CSV, or a :func:`load_roughness` result as its file holds it.
     speed_kmh : float
         Running speed [km/h] (default 90, the paper's).
     duration_s : float
@@ -132,6 +145,7 @@ def ride(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / KMH,
     """
     from metro_exudyn.api.ride_run import RideRun
     from metro_exudyn.studies import ride_study
+    roughness = _roughness_file(roughness, "ride")
     settings = ride_settings(speed_kmh, duration_s, seed, run_in_s=run_in_s, dt_s=dt_s, output_rate_Hz=output_rate_Hz,
                              contact=contact, moving=moving)
     res, summary = ride_study.run(track, roughness, vehicle, settings, progress)
@@ -149,8 +163,9 @@ def frequency(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed /
     ----------
     track : str, path, Track or a list of them
         One or more tracks (Fig. 10 compares slab60, slab20 and booted).
-    roughness : str or path
-        A roughness spectrum: "aar1".."aar6", "corrugation", a TOML or a 1/3-octave CSV.
+    roughness : str, path or RoughnessSpec
+        A roughness spectrum: "aar1".."aar6", "corrugation", a TOML or a 1/3-octave CSV, or a
+        :func:`load_roughness` result as its file holds it (as :func:`compare`).
     speed_kmh : float
         Running speed [km/h].
     vehicle : str, path or Vehicle
@@ -169,6 +184,7 @@ def frequency(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed /
     from metro_exudyn.studies.frequency_study import compute
     check_choice(damping, DAMPING_MODELS, "damping")
     check_choice(track_model, TRACK_MODELS, "track_model")
+    roughness = _roughness_file(roughness, "frequency")
     tracks = list(track) if isinstance(track, (list, tuple)) else [track]
     if not tracks:
         raise ModelError("track: no track given (allowed: slab60, slab20, booted, TOML files or Track objects)")
@@ -209,6 +225,8 @@ def fatigue(ride: RideRun | str | Path | None = None, *, sn_curve="spring_steel"
     given = {k: v for k, v in options.items() if v is not None}
     case = None
     if ride is None:
+        if roughness is not None:
+            given["roughness"] = _roughness_file(roughness, "fatigue")
         d = {"speed_kmh": _RIDE.speed / KMH, "duration_s": _RIDE.duration, "seed": _RIDE.seed, "dt_s": _RIDE.dt, **given}
         case = (given.get("track", "slab60"), given.get("roughness", "aar5"), given.get("vehicle", "metro_b"),
                 ride_settings(d["speed_kmh"], d["duration_s"], d["seed"], dt_s=d["dt_s"]))

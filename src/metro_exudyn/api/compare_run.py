@@ -166,19 +166,20 @@ def compare(track="slab60", roughness="aar5", speed_kmh: float = _RIDE.speed / K
         raise ModelError(str(e)) from None
 
 
-def _model_file(kind: str, value, load: Callable) -> str:
+def _model_file(kind: str, value, load: Callable, command: str = "compare",
+                why: str = "compare's rides load their models from files") -> str:
     """What a worker process loads ``value`` from: a name or file as given, or a loaded model's file
-    (by name for an embedded model) when the model is what that file holds."""
+    (by name for an embedded model) when the model is what that file holds.  ``command`` and
+    ``why`` say in the error who needs the file and why."""
     if isinstance(value, (str, Path)):
         return str(value)
     source = getattr(value, "source", "")
     if not source or not Path(source).is_file():
-        raise ModelError(f"{kind} {type(value).__name__} not allowed in compare: it has no model file "
+        raise ModelError(f"{kind} {type(value).__name__} not allowed in {command}: it has no model file "
                          "(allowed: a model name, a file, or a loaded model)")
     if load(source) != value:
         raise ModelError(f"{kind} {type(value).__name__}: differs from its file {source} (changed after loading?); "
-                         "compare's rides load their models from files (allowed: a model name, a file, or a loaded "
-                         "model as its file holds it)")
+                         f"{why} (allowed: a model name, a file, or a loaded model as its file holds it)")
     from metro_exudyn.model.config import models_dir
     embedded = models_dir() / kind / Path(source).name
     return Path(source).stem if embedded.is_file() and embedded.resolve() == Path(source).resolve() else str(source)
