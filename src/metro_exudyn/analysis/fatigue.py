@@ -6,8 +6,11 @@ Implements
   ``residue``: 'half' (ASTM: count as half cycles, the default), 'repeat' (the history is one
   period of a repeating load: rotated to start and end at its largest peak, ASTM §5.4.4 note on
   repeating histories, so that every residue half pairs into a full cycle), 'discard' (drop them);
-- the Goodman mean-stress correction for shear, tau_a_eq = tau_a / (1 - |tau_m| / tau_u)
-  (|tau_m|: the torsional principal stresses are +-tau, the sign of the shear has no meaning);
+- the mean-stress correction of the S-N curve (``mean_correction="goodman"``): for an S-N curve
+  file the Goodman line for shear, tau_a_eq = tau_a / (1 - |tau_m| / tau_u) (|tau_m|: the
+  torsional principal stresses are +-tau, the sign of the shear has no meaning); for an EN 13906-1
+  curve the diagram's own line, tau_a_eq = tau_a A_0 / tau_a,perm(|tau_m|)
+  (:meth:`metro_exudyn.parts.materials.SNCurve.equivalent_amplitude`);
 - the Palmgren-Miner sum D = sum n_i / N_i over the S-N curve of :mod:`metro_exudyn.parts.materials`;
 - spectral damage (narrow band: Miles 1954 / Bendat 1964; Dirlik 1985; Tovo-Benasciutti 2005)
   through FLife 2.3's public API (``SpectralData`` moments and bandwidths, ``get_PDF``,
@@ -133,7 +136,7 @@ def equivalent_amplitudes(cycles: Cycles, sn: SNCurve, mean_correction: str = "g
     _check_choice(mean_correction, MEAN_CORRECTION, "mean_correction")
     if mean_correction == "none":
         return cycles.amplitudes_Pa
-    return goodman_amplitude(cycles.amplitudes_Pa, cycles.means_Pa, sn.ultimate_shear_strength_Pa)
+    return sn.equivalent_amplitude(cycles.amplitudes_Pa, cycles.means_Pa)   # Goodman, or the curve's diagram line
 
 
 def miner_damage(cycles: Cycles, sn: SNCurve, mean_correction: str = "goodman") -> float:
@@ -182,7 +185,8 @@ def spectral_damage(freq_Hz, psd_Pa2_per_Hz, duration_s: float, mean_stress_Pa: 
                     name: str = "stress PSD") -> float:
     """Damage over ``duration_s`` of a stationary Gaussian stress with a one-sided PSD [Pa^2/Hz].
 
-    The dynamic amplitudes are Goodman-corrected with the (static) mean stress.  Default: the
+    The dynamic amplitudes are Goodman-corrected (or by the EN 13906-1 curve's own line) with the
+    (static) mean stress.  Default: the
     method's cycle-amplitude PDF p(s) is integrated over the full S-N curve (same knee treatment
     as rainflow), D = T sum_j rate_j int p_j(s) / N(s_eq) ds (see _cycle_components).
     ``closed_form``: FLife's single-slope ``get_life`` with C scaled by the Goodman factor,
@@ -199,11 +203,15 @@ def spectral_damage(freq_Hz, psd_Pa2_per_Hz, duration_s: float, mean_stress_Pa: 
     if not np.any(p > 0) or duration_s == 0:
         return 0.0
     factor = 1.0
-    if mean_correction == "goodman":
+    if mean_correction == "goodman" and sn.mean_stress_line is None:
         r = 1.0 - abs(mean_stress_Pa) / sn.ultimate_shear_strength_Pa
         if r <= 0:
             return math.inf
         factor = 1.0 / r
+    elif mean_correction == "goodman":     # the EN 13906-1 curve's own mean-stress line
+        factor = float(sn.mean_stress_factor(mean_stress_Pa))
+        if not math.isfinite(factor):
+            return math.inf
     sd, est = _flife_estimator(f, p, method)
     if method != "narrow_band" and sd.alpha2 > 1.0 - 1e-9:
         sd, est = _flife_estimator(f, p, "narrow_band")  # ideal narrow band: the formulas' limit

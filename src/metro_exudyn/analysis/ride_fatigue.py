@@ -41,6 +41,21 @@ JSON_LOCATION_KEYS = ("axle_box", "spring", "end", "coils_from_end", "damage_per
                       "damage_per_km_narrow_band", "life_km")
 
 
+# --- the S-N curve of a spring ------------------------------------------------------------------
+
+def spring_curve(sn, rs: RideStress, spring: str) -> SNCurve:
+    """The S-N curve of a spring's wire: ``sn`` itself for an S-N curve file, the curve built for the
+    wire diameter for EN 13906-1 diagrams (:class:`metro_exudyn.parts.materials.FatigueDiagram`)."""
+    if isinstance(sn, SNCurve):
+        return sn
+    d = rs.wire_diameter.get(spring)
+    if d is None:
+        raise ModelError(f"{sn.source}: the fatigue strength depends on the wire diameter, and "
+                         f"{rs.provenance.get('spring_set', 'this ride')} records none for the {spring} spring "
+                         "(allowed: a ride that records its spring set, or an S-N curve file)")
+    return sn.for_wire(d)
+
+
 # --- spectral damage at a location (frequency model and time-domain PSDs) --------------------
 
 @dataclass(frozen=True)
@@ -84,7 +99,7 @@ def location_records(rs: RideStress, sn: SNCurve, *, residue: str = "half", mean
     (rainflow) in km and years.  ``mean_stress_MPa`` is the mean the spectral methods used."""
     out = []
     for (a, spring, end), x in rs.locations.items():
-        ld = fa.location_damage(x, rs.fs_Hz, rs.speed_m_per_s, sn,
+        ld = fa.location_damage(x, rs.fs_Hz, rs.speed_m_per_s, spring_curve(sn, rs, spring),
                                 static_Pa=_static(rs, rs.static_Pa, (a, spring, end), mean_stress),
                                 mean_stress=mean_stress, residue=residue,
                                 mean_correction=mean_correction, segment_s=segment_s, annual_km=annual_km,
@@ -213,7 +228,7 @@ def location_scatter(rs: RideStress, sn: SNCurve, keys=None, *, n_records: int =
         name = "stress_axle{}_{}_{}_Pa".format(*key)
         f, p = fa.stress_psd(rs.locations[key], rs.fs_Hz, segment_s, name)
         mean = fa.goodman_mean(rs.locations[key], mean_stress, _static(rs, rs.static_Pa, key, mean_stress), name)
-        out[key] = record_length_scatter(f, p, mean, rs.fs_Hz, rs.duration_s, sn, n_records=n_records,
+        out[key] = record_length_scatter(f, p, mean, rs.fs_Hz, rs.duration_s, spring_curve(sn, rs, key[1]), n_records=n_records,
                                          seed=seed + i, residue=residue, mean_correction=mean_correction)
     return out
 
@@ -256,7 +271,8 @@ def damage_along_springs(rs: RideStress, sn: SNCurve, *, residue: str = "half", 
     for (a, spring), sig in rs.segments.items():
         pos = rs.segment_coils_from_bottom[spring]
         order = np.argsort(pos)
-        rf = fa.damage_along_spring(sig.T, sn, residue, mean_correction) / km
+        curve = spring_curve(sn, rs, spring)
+        rf = fa.damage_along_spring(sig.T, curve, residue, mean_correction) / km
         dk = np.full_like(rf, np.nan)
         if spectral:
             static = _static(rs, rs.segment_static_Pa, (a, spring), mean_stress)
@@ -267,7 +283,7 @@ def damage_along_springs(rs: RideStress, sn: SNCurve, *, residue: str = "half", 
                 name = f"segment_stress_axle{a}_{spring}_Pa (element {j})"
                 f, p = fa.stress_psd(sig[:, j], rs.fs_Hz, segment_s, name)
                 mean = fa.goodman_mean(sig[:, j], mean_stress, None if static is None else float(static[j]), name)
-                dk[j] = fa.spectral_damage(f, p, rs.duration_s, mean, sn, "dirlik",
+                dk[j] = fa.spectral_damage(f, p, rs.duration_s, mean, curve, "dirlik",
                                            mean_correction=mean_correction) / km
         out.append(SpringDamage(a, spring, rs.total_coils[spring], pos[order],
                                 element_spans(pos, rs.dead_coils_per_end(spring)), rf[order], dk[order]))
@@ -351,12 +367,14 @@ def add_damage_to_summary(summary: dict, res, sn: SNCurve | None = None, *, resi
         x, static = sensor_stress(res, int(r["axle_box"]) - 1, r["spring"], r["end"],
                                   r.get("coils_from_end", SENSOR_COILS))
         name = f"stress_axle{r['axle_box']}_{r['spring']}_{r['end']}_Pa"
-        rf = fa.life_from_damage(fa.history_damage(x, sn, residue, name=name), len(x) / res.fs, res.settings.speed)
+        curve = sn.for_wire(res.vehicle.spring_set.spring(r["spring"]).wire_diameter)
+        rf = fa.life_from_damage(fa.history_damage(x, curve, residue, name=name), len(x) / res.fs, res.settings.speed)
         f, p = fa.stress_psd(x, res.fs, PSD_SEGMENT_S, name)
         mean = fa.goodman_mean(x, mean_stress, static, name)
-        dk = fa.spectral_damage(f, p, len(x) / res.fs, mean, sn, "dirlik")
+        dk = fa.spectral_damage(f, p, len(x) / res.fs, mean, curve, "dirlik")
         r["damage_per_km_rainflow"] = rf.damage_per_km
         r["damage_per_km_dirlik"] = dk / rf.distance_km
         r["life_km"] = rf.life_km
-    summary["fatigue"] = {"sn_curve": sn.summary(), "residue": residue, "mean_correction": "goodman",
+    field_curve = sn.for_wire(res.vehicle.spring_set.spring(FIELD_SPRING).wire_diameter)   # diagrams: the inner wire's
+    summary["fatigue"] = {"sn_curve": field_curve.summary(), "residue": residue, "mean_correction": "goodman",
                           "spectral_mean_stress": mean_stress, "welch_segment_s": PSD_SEGMENT_S}

@@ -40,6 +40,7 @@ class RideStress:
     case: dict = field(default_factory=dict)   # track, roughness, seed (for titles and records)
     segment_static_Pa: dict = field(default_factory=dict)   # (axle_box, spring) -> [n_seg] static stress [Pa]
     provenance: dict = field(default_factory=dict)          # static_stress, spring_set: their source
+    wire_diameter: dict = field(default_factory=dict)       # spring -> d [m] (a wire-dependent S-N curve needs it)
 
     @property
     def n_samples(self) -> int:
@@ -77,7 +78,8 @@ def stress_from_result(res) -> RideStress:
         case={"track": getattr(res.info.get("track"), "name", res.info.get("track")),
               "roughness": res.info.get("roughness"), "seed": res.settings.seed},
         segment_static_Pa=seg_static,
-        provenance={"static_stress": "the ride's static solution", "spring_set": "the ride's vehicle model"})
+        provenance={"static_stress": "the ride's static solution", "spring_set": "the ride's vehicle model"},
+        wire_diameter={s: float(ss.spring(s).wire_diameter) for s in SPRING_NAMES})
 
 
 def load_run_dir(run_dir, spring_set=None) -> tuple[RideStress, dict]:
@@ -152,8 +154,17 @@ def load_run_dir(run_dir, spring_set=None) -> tuple[RideStress, dict]:
                     provenance={"static_stress": f"the ride's static solution as recorded in {summary_file.name} "
                                                  f"({len(static)} of {len(locs)} positions) and {hist_file.name} "
                                                  f"({len(seg_static)} of {len(segs)} springs)",
-                                "spring_set": spring_source})
+                                "spring_set": spring_source},
+                    wire_diameter=_wire_diameters(model.get("vehicle", {}).get("spring_set"), spring_set))
     return rs, summary
+
+
+def _wire_diameters(recorded: dict | None, given) -> dict:
+    """spring -> wire diameter [m]: the ride's recorded spring set, else the one given, else none."""
+    try:
+        return {s: float(recorded[s]["wire_diameter"]) for s in SPRING_NAMES}
+    except (KeyError, TypeError, ValueError):
+        return {} if given is None else {s: float(given.spring(s).wire_diameter) for s in SPRING_NAMES}
 
 
 def _coil_counts(recorded: dict | None, given, summary_file: Path) -> tuple[tuple[dict, dict], str]:

@@ -220,17 +220,34 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
     ),
     "materials": (
         _t("materials.description", default=""),
+        # sn_curve: one S-N curve with its own Goodman line; en13906_diagram: the S-N curve and the
+        # mean-stress line built per wire diameter from EN 13906-1 fatigue diagrams ([diagram])
+        _t("materials.kind", "sn_curve", "en13906_diagram", default="sn_curve"),
         _tab("materials.strength"),
         _q("materials.strength.tensile_strength", "Pa", **_POS),
         _q("materials.strength.ultimate_shear_ratio", "1", gt=0, le=1),
-        _tab("materials.sn_curve"),
+        _tab("materials.sn_curve", when=("materials.kind", "sn_curve")),
         _q("materials.sn_curve.knee_cycles", "1", **_POS),
         _q("materials.sn_curve.knee_amplitude", "Pa", **_POS),   # and below tau_u (checked by the loader)
         _q("materials.sn_curve.exponent", "1", **_POS),
         _t("materials.sn_curve.below_knee", "haibach", "cutoff", "single_slope", default="single_slope"),
         _tab("materials.scatter", default=None),     # without it: a median curve without scatter
         _q("materials.scatter.strength_scatter_range", "1", ge=1),
-        _q("materials.scatter.survival_probability", "1", gt=0, lt=1),
+        _q("materials.scatter.survival_probability", "1", gt=0, lt=1),      # the P_s the curve stands for
+        _q("materials.scatter.design_survival_probability", "1", gt=0, lt=1, default=None),  # absent: the curve's
+        # EN 13906-1 fatigue diagram: upper-stress limit against lower stress, one value per wire diameter
+        _tab("materials.diagram", when=("materials.kind", "en13906_diagram")),
+        _n("materials.diagram.wire_diameter", "m", gt=0, min_len=2, increasing=True),
+        _n("materials.diagram.upper_cap", "Pa", **_POS),
+        _t("materials.diagram.below_knee", "haibach", "cutoff", "single_slope", default="single_slope"),
+        *(k for line in ("low_cycles", "high_cycles") for k in (
+            _tab(f"materials.diagram.{line}"),
+            _q(f"materials.diagram.{line}.cycles", "1", gt=1),
+            _n(f"materials.diagram.{line}.upper_at_zero_lower", "Pa", **_POS),
+            _n(f"materials.diagram.{line}.lower_at_cap", "Pa", **_POS))),
+        _tab("materials.solid_stress", default=None),      # EN 13906-1 permissible stress at solid length
+        _n("materials.solid_stress.wire_diameter", "m", gt=0, min_len=2, increasing=True),
+        _n("materials.solid_stress.permissible", "Pa", **_POS),
     ),
     "roughness": (
         _t("roughness.description"),

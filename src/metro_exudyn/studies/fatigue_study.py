@@ -72,7 +72,8 @@ def analyse(rs: rfat.RideStress, sn, *, residue: str = "half", annual_km: float 
         scatter = rfat.location_scatter(rs, sn, keys, n_records=n, residue=residue, mean_stress=mean_stress)
     out = {"records": records, "pooled": rfat.pooled_comparison(records), "along": along, "critical": crit,
            "field": rfat.field_comparison(crit, along), "matrix_location": key, "cycles": cycles,
-           "scatter": scatter, "mean_stress": mean_stress, "provenance": dict(rs.provenance)}
+           "scatter": scatter, "mean_stress": mean_stress, "provenance": dict(rs.provenance),
+           "sn_curve": rfat.spring_curve(sn, rs, crit.spring)}   # the critical spring's (diagrams: per wire)
     out["trust"] = trust(out, rs, sn)
     return out
 
@@ -83,6 +84,7 @@ def trust(a: dict, rs: rfat.RideStress, sn) -> dict:
     record-length warnings."""
     c = a["critical"]
     sc = a["scatter"].get((c.axle_box, c.spring, c.end))
+    sn = rfat.spring_curve(sn, rs, c.spring)
     band = trust_checks.life_band(c.life_km, sn.strength_scatter_range, sn.exponent,
                                   *((sc.dirlik_to_rainflow_p10, sc.dirlik_to_rainflow_p90) if sc else (None, None)))
     k = max(1, 1 + (rs.n_samples - round(PSD_SEGMENT_S * rs.fs_Hz)) // round(PSD_SEGMENT_S * rs.fs_Hz / 2))
@@ -98,7 +100,7 @@ def trust(a: dict, rs: rfat.RideStress, sn) -> dict:
 def json_summary(a: dict, sn, inputs: dict) -> dict:
     """The --json layout: sn_curve, locations, critical, inputs."""
     c = a["critical"]
-    return {"sn_curve": sn.summary(), "definitions": {"rms_dynamic": RMS_DEFINITION},
+    return {"sn_curve": a.get("sn_curve", sn).summary(), "definitions": {"rms_dynamic": RMS_DEFINITION},
             "locations": [{k: r[k] for k in rfat.JSON_LOCATION_KEYS} for r in a["records"]],
             "critical": {"spring": c.spring, "coils_from_end": c.coils_from_end, "end": c.end, "life_km": c.life_km,
                          **({"life_band_km": [a["trust"]["critical_life_band_km"]["low_km"],

@@ -34,10 +34,12 @@ import numpy as np
 
 from metro_exudyn.model.config import ModelError, warn
 from metro_exudyn.parts.duty import DutyCycle
+from metro_exudyn.parts.materials import DEFAULT_SN_CURVE
 from metro_exudyn.parts.spring import SPRING_NAMES
 from metro_exudyn.studies.executor import check_executor
 from metro_exudyn.studies.service_life.conditions import condition_cases, condition_key, run_condition
 from metro_exudyn.studies.sweep import CaseStore, SweepSettings
+from metro_exudyn.studies.sweep.case import base_vehicle
 from metro_exudyn.studies.sweep.run import run_pending
 
 MARKER = "assess.json"             # marks a directory as an assessment's resume store
@@ -101,7 +103,7 @@ def _check_spectra(duty: DutyCycle) -> None:
 
 def assess(duty: DutyCycle, out: Path, *, domain: str = "time", seeds: int = 3, settings: SweepSettings | None = None,
            survival_probability: float | None = None, executor: str = "local", workers: int | None = None,
-           scheduler: str | None = None, force: bool = False) -> Assessment:
+           scheduler: str | None = None, force: bool = False, sn_curve: str = DEFAULT_SN_CURVE) -> Assessment:
     """Run (or resume) every condition of a duty cycle and sum the damage over the line.
 
     Parameters
@@ -120,6 +122,9 @@ def assess(duty: DutyCycle, out: Path, *, domain: str = "time", seeds: int = 3, 
         P_s of the lower bound (default: the S-N file's design survival probability).
     executor, workers, scheduler, force
         As for :func:`metro_exudyn.studies.sweep.run_sweep`.
+    sn_curve : str or path
+        The S-N curve file (name under models/materials/ or a path); EN 13906-1 diagrams give each
+        spring the curve of its wire.
 
     Returns
     -------
@@ -128,7 +133,7 @@ def assess(duty: DutyCycle, out: Path, *, domain: str = "time", seeds: int = 3, 
     """
     from metro_exudyn.parts.materials import load_sn_curve
     check_executor(executor, workers, scheduler)
-    sn = load_sn_curve()
+    sn = load_sn_curve(sn_curve)
     ps = sn.design_survival_probability if survival_probability is None else survival_probability
     if not 0 < ps < 1:
         raise ModelError(f"--survival {ps:g}: out of range (allowed: > 0 and < 1)")
@@ -138,7 +143,7 @@ def assess(duty: DutyCycle, out: Path, *, domain: str = "time", seeds: int = 3, 
     if domain == "frequency":
         _check_spectra(duty)
         seeds = 1
-    by_condition = condition_cases(duty, s, seeds)
+    by_condition = condition_cases(duty, s, seeds, sn_curve)
     for cases in by_condition.values():
         cases[0].settings.validate()
     store = open_store(out, force)
@@ -192,7 +197,10 @@ def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, do
         ks = [k for k, p in enumerate(template) if p["spring"] == spring]
         crit_idx[spring] = max(ks, key=lambda k: mean[k])
     critical = {sp: {**positions[k], "index": k} for sp, k in crit_idx.items()}
-    life = {sp: life_bounds(total[:, k], sn, ps, where=f"{sp} spring, critical position") for sp, k in crit_idx.items()}
+    wires = base_vehicle(duty.vehicle).spring_set
+    curves = {sp: sn.for_wire(wires.spring(sp).wire_diameter) for sp in SPRING_NAMES}   # diagrams: per wire
+    life = {sp: life_bounds(total[:, k], curves[sp], ps, where=f"{sp} spring, critical position")
+            for sp, k in crit_idx.items()}
     conditions = []
     tot_crit = {sp: mean[k] for sp, k in crit_idx.items()}
     for i, e in enumerate(exposures):
@@ -214,7 +222,9 @@ def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, do
                 row[f"damage_per_year_{sp}_dirlik"] = float(per["dirlik"][i, :, k].mean())
         conditions.append(row)
     runs = [rows[c.case_id] for cs in by_condition.values() for c in cs]
-    return Assessment(duty, domain, seeds, ps, sn.summary(), conditions, positions, critical, life, runs, 0.0)
+    shortest = min(life, key=lambda sp: life[sp]["lower"])      # the curve reported: the shorter-lived spring's
+    return Assessment(duty, domain, seeds, ps, curves[shortest].summary(), conditions, positions, critical, life,
+                      runs, 0.0)
 
 
 def life_bounds(damage_per_year_per_seed, sn, ps: float, where: str = "") -> dict:

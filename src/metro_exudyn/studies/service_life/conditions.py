@@ -25,6 +25,7 @@ import numpy as np
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.model.units import KMH
 from metro_exudyn.parts.duty import DutyCycle, loaded_vehicle
+from metro_exudyn.parts.materials import DEFAULT_SN_CURVE
 from metro_exudyn.studies.sweep import Case, SweepSettings, case_models
 from metro_exudyn.studies.sweep.case import base_vehicle
 from metro_exudyn.studies.sweep.grid import FREQUENCY_GRID_HZ
@@ -40,8 +41,12 @@ def condition_key(track: str, speed_m_s: float, roughness: str, load_case: str) 
     return (track, round(speed_m_s / KMH, 6), roughness, load_case)
 
 
-def condition_cases(duty: DutyCycle, settings: SweepSettings, seeds: int) -> dict[tuple, list[Case]]:
-    """Every distinct condition of the duty cycle -> its cases (one per seed; one in the frequency domain)."""
+def condition_cases(duty: DutyCycle, settings: SweepSettings, seeds: int,
+                    sn_curve: str = DEFAULT_SN_CURVE) -> dict[tuple, list[Case]]:
+    """Every distinct condition of the duty cycle -> its cases (one per seed; one in the frequency domain).
+
+    ``sn_curve`` (a name under models/materials/ or a path) is the curve the worker damages with; a
+    curve other than the default is a case parameter, so its runs have their own ids in a resume store."""
     if seeds < 1:
         raise ModelError(f"--seeds {seeds}: not allowed (allowed: >= 1)")
     vehicle = base_vehicle(duty.vehicle)
@@ -53,6 +58,8 @@ def condition_cases(duty: DutyCycle, settings: SweepSettings, seeds: int) -> dic
         v = loaded_vehicle(vehicle, duty.load_case(e.load_case))
         params = (("track", e.track), ("speed", key[1]), ("vehicle.car_body_mass", v.car_body_mass),
                   ("vehicle.car_body_pitch_inertia", v.car_body_pitch_inertia))
+        if str(sn_curve) != DEFAULT_SN_CURVE:
+            params += (("sn_curve", str(sn_curve)),)
         s = SweepSettings(domain=settings.domain, roughness=e.roughness, vehicle=duty.vehicle, track=None,
                           speed_km_per_h=None, duration=settings.duration, run_in=settings.run_in,
                           dt=settings.dt, contact=settings.contact, damping=settings.damping)
@@ -87,13 +94,14 @@ def _time_positions(case: Case, vehicle, track, sn) -> tuple[list[dict], dict]:
     for a, spring, end, _ in _positions(vehicle):
         x, static = sensor_stress(res, a, spring, end, SENSOR_COILS)
         name = f"stress_axle{a + 1}_{spring}_{end}_Pa"
+        curve = sn.for_wire(vehicle.spring_set.spring(spring).wire_diameter)
         T = len(x) / res.fs
         km = rs.speed * T / 1000.0
         f, p = fa.stress_psd(x, res.fs, PSD_SEGMENT_S, name)   # Goodman mean: the static solution's stress
         out.append({"axle_box": a + 1, "spring": spring, "end": end, "static_MPa": static / 1e6,
                     "rms_dynamic_MPa": float(np.std(x)) / 1e6,
-                    "damage_per_km_rainflow": fa.history_damage(x, sn, RESIDUE, name=name) / km,
-                    "damage_per_km_dirlik": fa.spectral_damage(f, p, T, static, sn, "dirlik") / km})
+                    "damage_per_km_rainflow": fa.history_damage(x, curve, RESIDUE, name=name) / km,
+                    "damage_per_km_dirlik": fa.spectral_damage(f, p, T, static, curve, "dirlik") / km})
     fc = res.contact_force
     extra = {"contact_loss_fraction": float(np.mean(fc <= 0.0)), "min_contact_force_kN": float(fc.min()) / 1e3,
              "static_contact_force_kN": float(np.mean(res.static_contact_force)) / 1e3,
@@ -121,7 +129,9 @@ def _frequency_positions(case: Case, vehicle, track, sn) -> tuple[list[dict], di
         S = np.abs(stress_transfer(vehicle, resp, a, spring, pos)) ** 2 * Sz
         out.append({"axle_box": a + 1, "spring": spring, "end": end, "static_MPa": static / 1e6,
                     "rms_dynamic_MPa": float(rms_from_psd(f, S, f[0], f[-1])) / 1e6,
-                    "damage_per_km_dirlik": fa.spectral_damage(f, S, km_s, static, sn, "dirlik")})
+                    "damage_per_km_dirlik": fa.spectral_damage(f, S, km_s, static,
+                                                               sn.for_wire(vehicle.spring_set.spring(spring).wire_diameter),
+                                                               "dirlik")})
     P = resp.contact_force
     rms_P = max(float(rms_from_psd(f, np.abs(P[:, w]) ** 2 * Sz, f[0], f[-1])) for w in range(4))
     extra = {"static_contact_force_kN": float(np.mean(model.wheel_loads)) / 1e3,
@@ -151,7 +161,7 @@ def run_condition(case: Case) -> dict:
     from metro_exudyn.solvers.vehicle_response import static_loads
     t0 = time.perf_counter()
     vehicle, track = case_models(case)
-    sn = load_sn_curve()
+    sn = load_sn_curve(case.get("sn_curve", DEFAULT_SN_CURVE))
     runner = _time_positions if case.settings.domain == "time" else _frequency_positions
     positions, extra = runner(case, vehicle, track, sn)
     row = {"case_id": case.case_id, "domain": case.settings.domain, "track": case.track_name,
