@@ -141,10 +141,18 @@ def test_ride(short_ride):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("options", [["--moving"], ["--spring-model", "helix"]], ids=["moving", "helix"])
+@pytest.mark.parametrize("options", [["--moving"], ["--spring-model", "helix", "--with-chain"]], ids=["moving", "helix"])
 def test_ride_options_with_their_own_keys(options):
+    """--with-chain adds the chain ride's records to the helix summary (chain, helix_over_chain_wall_time)."""
     summary = run_json("ride", "--duration", "4", "--no-progress", *options)
-    assert ("moving" in summary) or summary.get("spring_model") == "helix"
+    assert ("moving" in summary) or ("chain" in summary and summary["helix_over_chain_wall_time"] > 0)
+    validate_summary("ride", summary)
+
+
+def test_ride_with_a_spring_variant_set():
+    """--set spring.variant=NAME records a name among the numeric overrides."""
+    summary = run_json("ride", "--duration", "4", "--no-progress", "--set", "spring.variant=damped")
+    assert summary["inputs"]["overrides"] == {"spring.variant": "damped"}
     validate_summary("ride", summary)
 
 
@@ -188,6 +196,18 @@ def test_frequency():
     validate_summary("frequency", summary)
 
 
+@pytest.mark.parametrize("options", [
+    ["--damping", "viscous"],
+    pytest.param(["--damping", "maxwell"], marks=pytest.mark.slow),      # 26 s: the Maxwell fit per element
+    ["--track-model", "modal"],
+], ids=["viscous", "maxwell", "modal"])
+def test_frequency_options(options):
+    summary = run_json("frequency", *options)
+    expected = {"damping": "hysteretic", "track_model": "analytical", options[0][2:].replace("-", "_"): options[1]}
+    assert {k: summary["settings"][k] for k in expected} == expected
+    validate_summary("frequency", summary)
+
+
 def test_fatigue_from_the_ride(short_ride):
     _, run_dir = short_ride
     validate_summary("fatigue", run_json("fatigue", "--from", str(run_dir), "--scatter-records", "0"))
@@ -198,6 +218,21 @@ def test_fatigue_running_its_own_ride():
     validate_summary("fatigue", run_json("fatigue", "--duration", "4", "--scatter-records", "20"))
 
 
+def test_sweep_over_the_default_track_axis():
+    """A track axis leaves grid.settings without a track (it is not a setting of every case)."""
+    summary = run_json("sweep", "--param", "track=slab60,booted", "--domain", "frequency", "--workers", "1", "--no-progress")
+    assert "track" not in summary["grid"]["settings"] and [r["track"] for r in summary["rows"]] == ["slab60", "booted"]
+    validate_summary("sweep", summary)
+
+
+def test_sweep_with_a_seed_axis():
+    """A seed axis adds the seed column to every row (two 4 s rides)."""
+    summary = run_json("sweep", "--domain", "time", "--param", "seed=1,2", "--duration", "4", "--workers", "1",
+                       "--no-progress")
+    assert [r["seed"] for r in summary["rows"]] == [1, 2]
+    validate_summary("sweep", summary)
+
+
 def test_sweep():
     summary = run_json("sweep", "--param", "spring.variant=baseline,high_surge", "--param", "vehicle.wheelset.mass=700,800",
                        "--domain", "frequency", "--workers", "1", "--no-progress")
@@ -206,8 +241,16 @@ def test_sweep():
 
 
 @pytest.mark.slow
-def test_compare():
-    validate_summary("compare", run_json("compare", "--duration", "6", "--seeds", "1", "--workers", "1", "--no-progress"))
+@pytest.mark.parametrize("mode", ["--like-for-like", "--model-form"])
+def test_compare(mode):
+    """--model-form adds decomposition_dB to each quantity: its three steps add up to difference_dB."""
+    summary = run_json("compare", mode, "--duration", "6", "--seeds", "1", "--workers", "1", "--no-progress")
+    validate_summary("compare", summary)
+    for q in summary["quantities"]:
+        assert ("decomposition_dB" in q) == (mode == "--model-form")
+        if mode == "--model-form":
+            steps = [sum(parts) for parts in zip(*q["decomposition_dB"].values())]
+            assert steps == pytest.approx([b["difference_dB"] for b in q["bands"]], abs=1e-9)
 
 
 @pytest.mark.slow
@@ -215,8 +258,9 @@ def test_paper():
     validate_summary("paper", run_json("paper", "--quick"))
 
 
-def test_assess_frequency_domain():
-    validate_summary("assess", run_json("assess", "--domain", "frequency", "--workers", "1"))
+@pytest.mark.parametrize("options", [[], ["--damping", "viscous"]], ids=["hysteretic", "viscous"])
+def test_assess_frequency_domain(options):
+    validate_summary("assess", run_json("assess", "--domain", "frequency", "--workers", "1", *options))
 
 
 @pytest.mark.slow
@@ -227,3 +271,17 @@ def test_assess_time_domain():
 @pytest.mark.slow
 def test_uncertainty():
     validate_summary("uncertainty", run_json("uncertainty", "--quick", "--workers", "2"))
+
+
+def test_uncertainty_with_every_sample_rejected(monkeypatch):
+    """Every sample rejected (a plausibility violation added to each; the fork pool inherits the
+    patch): the quantiles, Morris mu* and Sobol half-widths are null where nothing was accepted."""
+    import metro_exudyn.studies.uncertainty.evaluate as evaluate
+    plausible = evaluate.plausibility_violations
+    monkeypatch.setattr(evaluate, "plausibility_violations",
+                        lambda *a, **k: [*plausible(*a, **k), "car-body bounce 9 Hz (allowed 0.8-1.2 Hz)"])
+    summary = run_json("uncertainty", "--quick", "--samples", "8", "--trajectories", "2", "--workers", "2")
+    assert summary["rejected"] == summary["samples"] > 0 and summary["conclusions"] == []
+    assert all(q["p50"] is None for q in summary["quantities"])
+    assert None in summary["ranking"][0]["mu_star"].values()
+    validate_summary("uncertainty", summary)
