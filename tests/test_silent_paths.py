@@ -62,7 +62,7 @@ def test_calibration_check_fails_a_nan_spring_set_load():
 
 # --- service-life lower bound: the seed scatter is not dropped silently -----------------------------
 
-SN = SimpleNamespace(log10_life_std=0.2)
+SN = SimpleNamespace(log10_life_std=0.2, survival_probability=0.5)   # a median curve
 
 
 def test_lower_bound_warns_when_a_seed_scatter_cannot_be_computed():
@@ -261,6 +261,14 @@ def test_explicit_seed_on_a_measured_profile_warns_and_no_seed_is_recorded(tmp_p
     assert given["inputs"]["seed"] is None and given["inputs"]["model"]["roughness_kind"] == "measured profile"
     default = _run_json(["ride", "--duration", "4", "--no-progress", "--roughness", profile])
     assert not [w for w in default["warnings"] if "--seed" in w] and default["inputs"]["seed"] is None
+
+
+def test_fatigue_with_an_explicit_seed_on_a_measured_profile_warns(tmp_path):
+    """fatigue runs its own ride: the same unused --seed as ride's, said the same way."""
+    profile = str(_profile_csv(tmp_path / "profile.csv"))
+    summary = _run_json(["fatigue", "--duration", "4", "--roughness", profile, "--seed", "3", "--scatter-records", "0"])
+    assert f"--seed 3: not used (--roughness {profile} is a measured profile, not a spectrum to realise)" in summary["warnings"]
+    assert summary["inputs"]["model"]["ride"]["seed"] is None       # the ride's own record
 
 
 def test_seed_on_a_spectrum_is_used_and_recorded():

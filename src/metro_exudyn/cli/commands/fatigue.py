@@ -70,6 +70,8 @@ def _ride(args):
     if overrides:
         vehicle, track = models_with_overrides(vehicle, track, overrides)
     rs, ride_inputs = ride_stress(track, roughness, vehicle, settings)
+    if args.seed is not None and ride_inputs["model"].get("roughness_kind") == "measured profile":
+        warn(f"--seed {args.seed}: not used (--roughness {roughness} is a measured profile, not a spectrum to realise)")
     if overrides:
         ride_inputs["overrides"] = {model_file_path(k): v for k, v in overrides}
     return rs, ride_inputs
