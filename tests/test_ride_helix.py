@@ -21,20 +21,21 @@ def rides():
 
 @pytest.mark.slow
 def test_helix_ride_carries_the_same_static_load_and_similar_contact_forces(rides):
-    """consistency: the chain and the helix spring model in the same ride: the static loads within
-    1 %, the contact forces' rms within 5 % (the springs are < 1 % of the wheel's dynamic mass)."""
+    """consistency, a model-form bound (chain against helix, at most 2 x the difference measured on
+    this 3 s ride: pad preload +0.25 %, static wheel loads +0.21 %, contact rms -2.1 to +0.7 %)."""
     chain, helix = rides
     # the helices carry the preload at the reference geometry: same pad force, same static wheel loads
-    assert helix.static_segment_forces[(0, "pad")][0] == pytest.approx(chain.static_segment_forces[(0, "pad")][0], rel=0.01)
-    np.testing.assert_allclose(helix.static_contact_force, chain.static_contact_force, rtol=0.01)
-    # the springs are < 1 % of the wheel's dynamic mass: contact forces within 5 % rms
-    np.testing.assert_allclose(np.std(helix.contact_force, 0), np.std(chain.contact_force, 0), rtol=0.05)
+    assert helix.static_segment_forces[(0, "pad")][0] == pytest.approx(chain.static_segment_forces[(0, "pad")][0], rel=0.0049)
+    np.testing.assert_allclose(helix.static_contact_force, chain.static_contact_force, rtol=0.0042)
+    # the springs are < 1 % of the wheel's dynamic mass: the contact forces' rms differ little
+    np.testing.assert_allclose(np.std(helix.contact_force, 0), np.std(chain.contact_force, 0), rtol=0.042)
 
 
 @pytest.mark.slow
 def test_helix_stress_at_the_gauge_position_against_the_chain(rides):
     """consistency: the helix's gauge stress against the chain's, a model-form bound (the chain is
-    fitted to the paper's modes, the helix predicted from the drawing values): rms within 25 %,
+    fitted to the paper's modes, the helix predicted from the drawing values), at most 2 x the
+    difference measured on this ride (rms -6.6 % bottom / -7.0 % top, static -3.7 %): rms within 13 %,
     static within 5 %; beside it, the surge peak and the coil gaps as physics asks."""
     chain, helix = rides
     from metro_exudyn.analysis.ride_summary import sensor_stress
@@ -43,8 +44,8 @@ def test_helix_stress_at_the_gauge_position_against_the_chain(rides):
     for end in ("bottom", "top"):
         total, static = sensor_stress(chain, 0, "inner", end)
         rms_chain = np.std(total - static) / 1e6
-        # an independent prediction of the same quantity: within 25 % of the chain's rms, static within 5 %
-        assert inner[end]["rms_dynamic_MPa"] == pytest.approx(rms_chain, rel=0.25)
+        # an independent prediction of the same quantity (model-form bounds, see the docstring)
+        assert inner[end]["rms_dynamic_MPa"] == pytest.approx(rms_chain, rel=0.13)
         assert inner[end]["static_MPa"] == pytest.approx(static / 1e6, rel=0.05)
         # its stress spectrum peaks at the in-vehicle surge mode of the inner spring (55-60 Hz)
         assert 55.0 < inner[end]["peak_frequency_Hz"] < 60.0
