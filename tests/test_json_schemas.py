@@ -140,12 +140,13 @@ def test_ride(short_ride):
     validate_summary("ride", summary)
 
 
+# paper --quick, assess --quick, uncertainty --quick and ride --moving: validated in tests/regression
+# (test_summary_matches_its_shipped_schema), on the runs the regression suite makes anyway.
 @pytest.mark.slow
-@pytest.mark.parametrize("options", [["--moving"], ["--spring-model", "helix", "--with-chain"]], ids=["moving", "helix"])
-def test_ride_options_with_their_own_keys(options):
+def test_ride_helix_with_chain():
     """--with-chain adds the chain ride's records to the helix summary (chain, helix_over_chain_wall_time)."""
-    summary = run_json("ride", "--duration", "4", "--no-progress", *options)
-    assert ("moving" in summary) or ("chain" in summary and summary["helix_over_chain_wall_time"] > 0)
+    summary = run_json("ride", "--duration", "4", "--no-progress", "--spring-model", "helix", "--with-chain")
+    assert "chain" in summary and summary["helix_over_chain_wall_time"] > 0
     validate_summary("ride", summary)
 
 
@@ -253,24 +254,9 @@ def test_compare(mode):
             assert steps == pytest.approx([b["difference_dB"] for b in q["bands"]], abs=1e-9)
 
 
-@pytest.mark.slow
-def test_paper():
-    validate_summary("paper", run_json("paper", "--quick"))
-
-
 @pytest.mark.parametrize("options", [[], ["--damping", "viscous"]], ids=["hysteretic", "viscous"])
 def test_assess_frequency_domain(options):
     validate_summary("assess", run_json("assess", "--domain", "frequency", "--workers", "1", *options))
-
-
-@pytest.mark.slow
-def test_assess_time_domain():
-    validate_summary("assess", run_json("assess", "--quick", "--seeds", "1", "--workers", "2"))
-
-
-@pytest.mark.slow
-def test_uncertainty():
-    validate_summary("uncertainty", run_json("uncertainty", "--quick", "--workers", "2"))
 
 
 def test_uncertainty_with_every_sample_rejected(monkeypatch):

@@ -8,7 +8,9 @@ import json
 import os
 
 import pytest
-from golden import CASES, compare, flatten, load_golden, table
+from golden import CASE, CASES, compare, flatten, load_golden, table
+
+from metro_exudyn.output.schemas import validate_summary
 
 # cases that take more than a few seconds alone (the whole file: see README "Regression suite")
 SLOW = {"ride", "fatigue", "compare", "paper_quick", "assess_quick", "assess_frequency", "uncertainty_quick",
@@ -22,10 +24,19 @@ def _report(case: str, rows) -> None:
             f.write(json.dumps({"case": case, "moved": [r.quantity for r in rows]}) + "\n")
 
 
-@pytest.mark.parametrize("case", [pytest.param(c.name, marks=[pytest.mark.slow] if c.name in SLOW else [])
-                                  for c in CASES])
+CASE_PARAMS = [pytest.param(c.name, marks=[pytest.mark.slow] if c.name in SLOW else []) for c in CASES]
+
+
+@pytest.mark.parametrize("case", CASE_PARAMS)
 def test_predictions_match_golden(case, summaries):
     golden = load_golden(case)
     rows = compare(golden, flatten(summaries[case].result()))
     _report(case, rows)
     assert not rows, "\n" + table(case, golden, rows)
+
+
+@pytest.mark.parametrize("case", CASE_PARAMS)
+def test_summary_matches_its_shipped_schema(case, summaries):
+    """The same --json against output/schemas/<command>.schema.json (tests/test_json_schemas.py covers
+    the options these cases do not run)."""
+    validate_summary(CASE[case].argv[0], summaries[case].result())
