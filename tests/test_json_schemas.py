@@ -73,15 +73,21 @@ def test_schema_is_valid_draft_2020_12_and_its_refs_resolve(name):
         resolver.lookup(ref)                   # raises on a dangling reference
 
 
-def _objects(node, path="#"):
+def _nodes(node, keep, path="#"):
+    """(JSON pointer, sub-schema) of every sub-schema that ``keep`` accepts."""
     if isinstance(node, dict):
-        if node.get("type") == "object":
+        if keep(node):
             yield path, node
         for k, v in node.items():
-            yield from _objects(v, f"{path}/{k}")
+            yield from _nodes(v, keep, f"{path}/{k}")
     elif isinstance(node, list):
         for i, v in enumerate(node):
-            yield from _objects(v, f"{path}/{i}")
+            yield from _nodes(v, keep, f"{path}/{i}")
+
+
+def _is_number(node) -> bool:
+    t = node.get("type")
+    return t in ("number", "integer") or (isinstance(t, list) and bool({"number", "integer"} & set(t)))
 
 
 @pytest.mark.parametrize("name", [*COMMANDS, "common"])
@@ -89,23 +95,11 @@ def test_every_object_is_closed_and_every_number_has_a_unit(name):
     """additionalProperties false on every object; keys that are data (track names, bands, model
     paths) go through patternProperties, which the object's description explains."""
     schema = load_schema(name)
-    for path, obj in _objects(schema):
+    for path, obj in _nodes(schema, lambda n: n.get("type") == "object"):
         assert obj.get("additionalProperties") is False, path
         if "patternProperties" in obj:
             assert "data" in obj.get("description", ""), path
-
-    def numbers(node, path="#"):
-        if isinstance(node, dict):
-            t = node.get("type")
-            if t in ("number", "integer") or (isinstance(t, list) and ({"number", "integer"} & set(t))):
-                yield path, node
-            for k, v in node.items():
-                yield from numbers(v, f"{path}/{k}")
-        elif isinstance(node, list):
-            for i, v in enumerate(node):
-                yield from numbers(v, f"{path}/{i}")
-
-    for path, num in numbers(schema):
+    for path, num in _nodes(schema, _is_number):
         text = num.get("description", "")
         assert re.search(r"\[[^\]]+\]|dimensionless|count", text), f"{path}: no unit in {text!r}"
 
