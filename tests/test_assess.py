@@ -54,12 +54,13 @@ def test_sn_life_scatter_follows_strength_scatter_through_the_slope():
     assert sn.log10_life_std == pytest.approx(8 * math.log10(1.25) / (2 * 1.2815516), rel=1e-6)
     # life scatter range N_10 / N_90 = T_S^m (the same band in the life direction)
     assert sn.life_factor(0.1) / sn.life_factor(0.9) == pytest.approx(1.25 ** 8, rel=1e-9)
-    design = sn.at_survival(0.975)
+    # the file's curve stands for P_s = 97.5 % (FKM); the median lives 10^(1.96 s_N) times longer
+    median = sn.at_survival(0.5)
     amps = np.array([150e6, 368e6, 600e6])    # below, at and above the knee
-    assert design.cycles_to_failure(amps) == pytest.approx(sn.cycles_to_failure(amps) * 10 ** (-1.959964 * sn.log10_life_std),
+    assert median.cycles_to_failure(amps) == pytest.approx(sn.cycles_to_failure(amps) * 10 ** (1.959964 * sn.log10_life_std),
                                                            rel=1e-6)
-    assert sn.design_survival_probability == 0.975
-    assert sn.at_survival(0.5).cycles_to_failure(amps) == pytest.approx(sn.cycles_to_failure(amps), rel=1e-12)
+    assert sn.survival_probability == sn.design_survival_probability == 0.975
+    assert np.array_equal(sn.at_survival(0.975).cycles_to_failure(amps), sn.cycles_to_failure(amps))
     with pytest.raises(ModelError):
         sn.life_factor(1.0)
 
@@ -161,7 +162,12 @@ def test_one_section_equals_the_condition_damage_per_km_times_its_km(tmp_path):
     pos = next(p for p in a.positions if (p["axle_box"], p["spring"], p["end"]) == (1, "inner", "bottom"))
     assert pos["damage_per_year"] == pytest.approx(row["inner_damage_per_km_dirlik"] * 5.0e4, rel=1e-9)
     assert len(a.conditions) == 1 and a.conditions[0]["share_inner"] == 1.0
-    assert a.life_years["inner"]["median"] == pytest.approx(1.0 / a.critical["inner"]["damage_per_year"], rel=1e-12)
+    # the damage is on the curve (P_s = 97.5 %, the design P_s): the lower bound is its life, shifted once
+    # to the median (no seed term in the frequency domain)
+    on_curve = 1.0 / a.critical["inner"]["damage_per_year"]
+    sn = load_sn_curve()
+    assert a.life_years["inner"]["lower"] == pytest.approx(on_curve, rel=1e-12)
+    assert a.life_years["inner"]["median"] == pytest.approx(on_curve * 10 ** (1.959964 * sn.log10_life_std), rel=1e-6)
 
 
 def test_damage_adds_over_sections(tmp_path):
@@ -216,11 +222,12 @@ def test_cli_json_keys_and_files(tmp_path, capsys):
     assert s["survival_probability"] == 0.975
     keys = {"section", "load_case", "damage_per_year_inner", "damage_per_year_outer", "share_inner"}
     assert s["conditions"] and all(keys <= set(r) for r in s["conditions"])
-    # consistency: the conditions table and the life are two sums of the same Miner damage (life =
-    # 1 / the year's damage at the critical position); the shares (damage / that sum) add to 1 by construction
+    # consistency: the conditions table and the life are two sums of the same Miner damage (the life at
+    # the curve's P_s, here the lower bound = 1 / the year's damage at the critical position); the shares
+    # (damage / that sum) add to 1 by construction
     for sp in ("inner", "outer"):
         year = sum(r[f"damage_per_year_{sp}"] for r in s["conditions"])
-        assert year * s["life_years"][sp]["median"] == pytest.approx(1.0, rel=1e-9), sp
+        assert year * s["life_years"][sp]["lower"] == pytest.approx(1.0, rel=1e-9), sp
     for f in ("report.md", "conditions.csv", "summary.json", "damage_shares.png", "life_distribution.png"):
         assert (out / f).is_file(), f
     assert json.loads((out / "summary.json").read_text())["record"]["version"]

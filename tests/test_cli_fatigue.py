@@ -31,8 +31,10 @@ def test_json_layout(capsys, run_dir):
     assert code == 0, err
     s = json.loads(out)
     assert set(s) - {"warnings"} == {"sn_curve", "definitions", "locations", "critical", "caveat", "inputs"}
-    lo, hi = s["critical"]["life_band_km"]          # S-N scatter alone: x/÷ T_S^(m/2) = 1.25^4
-    assert lo < s["critical"]["life_km"] < hi and hi / lo == pytest.approx(1.25 ** 8)
+    lo, hi = s["critical"]["life_band_km"]          # S-N scatter alone: x/÷ T_S^(m/2) = 1.25^4 about the median
+    median = s["critical"]["life_km"] * 10 ** (1.959964 * s["sn_curve"]["log10_life_std"])   # the curve: P_s 97.5 %
+    assert s["critical"]["life_km"] < lo < median < hi and hi / lo == pytest.approx(1.25 ** 8)
+    assert lo * hi == pytest.approx(median ** 2, rel=1e-6)
     assert s["sn_curve"]["exponent"] == 8.0 and s["sn_curve"]["knee_cycles"] == 1e6   # spring_steel.toml
     assert len(s["locations"]) == 16 and all(set(r) == LOCATION_KEYS for r in s["locations"])
     assert {(r["axle_box"], r["spring"], r["end"]) for r in s["locations"]} == {

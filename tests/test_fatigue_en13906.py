@@ -198,3 +198,41 @@ def test_permissible_solid_stress_is_the_digitised_table(diagram):
     for d_mm, tau in ((15, 874), (20, 840), (25, 813)):
         assert diagram.permissible_solid_stress_Pa(d_mm * 1e-3) / MPA == pytest.approx(tau, rel=1e-3)
     assert np.isnan(diagram.permissible_solid_stress_Pa(70e-3))
+
+
+# --- one survival probability: the file's P_s is the curve's, converted once ----------------------
+
+def test_the_files_survival_probability_is_read_as_the_curves(tmp_path):
+    """spring_steel.toml's 97.5 % (FKM) and the EN 13906 file's 90 % (assumed) are the P_s of the
+    curves themselves; a design P_s the file leaves out is the curve's."""
+    fkm = load_sn_curve("spring_steel")
+    assert fkm.survival_probability == 0.975 and fkm.design_survival_probability == 0.975
+    assert load_sn_curve("spring_steel_en13906").for_wire(INNER_WIRE_M).survival_probability == 0.90
+    text = open(fkm.source, encoding="utf-8").read().replace("survival_probability = { value = 0.975",
+                                                             "survival_probability = { value = 0.8")
+    other = tmp_path / "p80.toml"
+    other.write_text(text, encoding="utf-8")
+    sn = load_sn_curve(other)
+    assert sn.survival_probability == sn.design_survival_probability == 0.8
+    assert sn.life_factor(0.8) == 1.0 and sn.at_survival(0.8) == sn
+
+
+@pytest.mark.parametrize("name", ["spring_steel", "spring_steel_en13906"])
+def test_life_at_the_curves_own_ps_is_the_curve_and_no_second_shift(name):
+    """assess's lower bound at the curve's P_s is 1 / the damage on the curve, exactly (the old
+    assess shifted it once more, by 10^(-1.96 s_N) = 0.255 for spring_steel); the median is the one
+    conversion up from it, and another P_s the same conversion down."""
+    from metro_exudyn.studies.service_life.assess import life_bounds
+    sn = load_sn_curve(name).for_wire(INNER_WIRE_M)
+    damage_per_year = 2.5e-3
+    b = life_bounds([damage_per_year], sn, sn.survival_probability)
+    assert b["lower"] == b["sn_only_lower"] == 1.0 / damage_per_year          # == the curve, no shift
+    u_curve = {"spring_steel": 1.959964, "spring_steel_en13906": 1.281552}[name]
+    assert b["median"] == pytest.approx(10 ** (u_curve * sn.log10_life_std) / damage_per_year, rel=1e-6)
+    design = life_bounds([damage_per_year], sn, 0.975)["lower"]
+    assert design == pytest.approx(10 ** (-(1.959964 - u_curve) * sn.log10_life_std) / damage_per_year, rel=1e-6)
+    # the curve's own cycles at its P_s, and the shifted curve agrees with the conversion
+    amps = np.array([0.8, 1.0, 1.5]) * sn.knee_amplitude_Pa
+    assert np.array_equal(sn.at_survival(sn.survival_probability).cycles_to_failure(amps), sn.cycles_to_failure(amps))
+    assert sn.at_survival(0.5).cycles_to_failure(amps) == pytest.approx(
+        sn.cycles_to_failure(amps) * b["median"] * damage_per_year, rel=1e-12)

@@ -88,6 +88,19 @@ class DiagramLine:
         return np.maximum(np.where(m <= self.mean_at_cap_Pa, rising, self.upper_cap_Pa - m), 0.0)
 
 
+def survival_life_factor(survival_probability: float, curve_survival_probability: float, log10_life_std: float) -> float:
+    """The one survival-probability conversion: life at P_s over the life on a curve that stands for
+    P_s,curve, 10^(-(u_Ps - u_curve) s_N) (log-normal life, u the standard normal quantile); exactly
+    1 at the curve's own P_s."""
+    for p in (survival_probability, curve_survival_probability):
+        if not 0 < p < 1:
+            raise ModelError(f"survival probability {p!r} out of range (allowed: > 0 and < 1)")
+    if survival_probability == curve_survival_probability:
+        return 1.0
+    u = NormalDist().inv_cdf
+    return 10.0 ** (-(u(survival_probability) - u(curve_survival_probability)) * log10_life_std)
+
+
 @dataclass(frozen=True)
 class SNCurve:
     """Torsional S-N curve with a knee; strengths in Pa, cycles as counts."""
@@ -181,10 +194,7 @@ class SNCurve:
 
     def life_factor(self, survival_probability: float) -> float:
         """N(P_s) / N(P_s of this curve) at any amplitude: 10^(-(u_Ps - u_this) s_N)."""
-        if not 0 < survival_probability < 1:
-            raise ModelError(f"survival probability {survival_probability!r} out of range (allowed: > 0 and < 1)")
-        u = NormalDist().inv_cdf
-        return 10.0 ** (-(u(survival_probability) - u(self.survival_probability)) * self.log10_life_std)
+        return survival_life_factor(survival_probability, self.survival_probability, self.log10_life_std)
 
     def at_survival(self, survival_probability: float) -> "SNCurve":
         """The same curve at another survival probability (every N times :meth:`life_factor`)."""
@@ -401,9 +411,8 @@ def load_sn_curve(path: str | Path = DEFAULT_SN_CURVE, below_knee: str | None = 
     m = sn.quantity("exponent")
     treatment = sn.text("below_knee")
     sn.done()
-    scatter_range, file_ps, design_ps = _read_scatter(t, required=False)
+    scatter_range, curve_ps, design_ps = _read_scatter(t, required=False)
     t.done()
-    curve_ps = 0.5   # as read so far: the curve taken as the median, the file's P_s as the design's
     if below_knee is not None:
         treatment = below_knee
     return SNCurve(knee_cycles=n_k, knee_amplitude_Pa=tau_k, exponent=m, tensile_strength_Pa=r_m,

@@ -85,7 +85,8 @@ def trust(a: dict, rs: rfat.RideStress, sn) -> dict:
     c = a["critical"]
     sc = a["scatter"].get((c.axle_box, c.spring, c.end))
     sn = rfat.spring_curve(sn, rs, c.spring)
-    band = trust_checks.life_band(c.life_km, sn.strength_scatter_range, sn.exponent,
+    # the 10-90 % band is about the median: the critical life is on the curve, at its file's P_s
+    band = trust_checks.life_band(c.life_km * sn.life_factor(0.5), sn.strength_scatter_range, sn.exponent,
                                   *((sc.dirlik_to_rainflow_p10, sc.dirlik_to_rainflow_p90) if sc else (None, None)))
     k = max(1, 1 + (rs.n_samples - round(PSD_SEGMENT_S * rs.fs_Hz)) // round(PSD_SEGMENT_S * rs.fs_Hz / 2))
     nper = min(rs.n_samples, round(PSD_SEGMENT_S * rs.fs_Hz))

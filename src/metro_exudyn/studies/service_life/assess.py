@@ -6,13 +6,15 @@
 2. Palmgren-Miner over sections, speeds, stretches and load cases: the damage a year at each
    1.2-coil position is ``sum_e distance_e [km/yr] * damage per km of e's condition``.
 3. Critical position of each spring: the position of largest damage a year (seed mean).
-4. Life at the critical position: median ``L_50 = 1 / D_year`` on the median S-N curve; lower bound
-   at survival probability P_s::
+4. Life at the critical position: ``L_c = 1 / D_year`` on the S-N curve, which stands for the
+   survival probability its file states (P_c); every other P_s by the one conversion
+   :func:`metro_exudyn.parts.materials.survival_life_factor`, applied once: median
+   ``L_50 = L_c f(0.5)``, S-N lower bound ``L_c f(P_s)`` (= L_c at P_s = P_c), and with seeds::
 
-       log10 L_low = log10 L_50 - sqrt((u_Ps s_N)^2 + (t_Ps,n-1 s_seed / sqrt(n))^2)
+       log10 L_low = log10 L_50 - sqrt((log10 f(0.5) - log10 f(P_s))^2 + (t_Ps,n-1 s_seed / sqrt(n))^2)
 
-   with s_N the S-N life scatter (log-normal, :mod:`metro_exudyn.parts.materials`), u_Ps the
-   standard normal quantile, s_seed the standard deviation of log10 of the n per-seed annual
+   where log10 f(0.5) - log10 f(P_s) = u_Ps s_N, s_N the S-N life scatter (log-normal,
+   :mod:`metro_exudyn.parts.materials`), u_Ps the standard normal quantile, s_seed the standard deviation of log10 of the n per-seed annual
    damages (each seed a different roughness realisation: the scatter of a finite record, whose
    mean the median uses) and t the Student quantile for n - 1 degrees of freedom (no seed term
    with one seed or in the frequency domain; with a seed of zero or non-finite damage the log
@@ -235,7 +237,8 @@ def life_bounds(damage_per_year_per_seed, sn, ps: float, where: str = "") -> dic
     damage_per_year_per_seed : array_like
         Miner damage a year at one position, one value per seed [1/year].
     sn : SNCurve
-        Gives the S-N life scatter ``log10_life_std``.
+        Gives the P_s the damages stand for (``survival_probability``, the curve's) and the S-N
+        life scatter ``log10_life_std``.
     ps : float
         Survival probability of the lower bound.
     where : str
@@ -244,12 +247,16 @@ def life_bounds(damage_per_year_per_seed, sn, ps: float, where: str = "") -> dic
     Returns
     -------
     dict
-        ``median`` and ``lower`` [years], the log10 margin between them and its parts.
+        ``median`` and ``lower`` [years], the log10 margin between them and its parts
+        (``sn_only_lower``: the life at P_s without the seed scatter; ``life_per_seed``: medians).
     """
+    from metro_exudyn.parts.materials import survival_life_factor
     d = np.asarray(damage_per_year_per_seed, dtype=float)
     n = d.size
     mean = float(d.mean())
-    median = math.inf if mean == 0 else 1.0 / mean
+    on_curve = math.inf if mean == 0 else 1.0 / mean      # the life at the curve's own P_s
+    to_median, to_ps = (survival_life_factor(p, sn.survival_probability, sn.log10_life_std) for p in (0.5, ps))
+    median, sn_only_lower = on_curve * to_median, on_curve * to_ps
     u = NormalDist().inv_cdf(ps)
     s_n = sn.log10_life_std
     usable = np.isfinite(d) & (d > 0)          # log10 needs a positive, finite damage per seed
@@ -263,11 +270,16 @@ def life_bounds(damage_per_year_per_seed, sn, ps: float, where: str = "") -> dic
         from scipy.stats import t as student_t
         t_q = float(student_t.ppf(ps, n - 1))
     seed_term = 0.0 if s_seed is None else t_q * s_seed / math.sqrt(n)
-    margin = math.sqrt((u * s_n) ** 2 + seed_term ** 2)
-    per_seed = [math.inf if x == 0 else 1.0 / x for x in d]
-    return {"median": median, "lower": median * 10.0 ** (-margin), "log10_margin": margin,
+    sn_margin = math.log10(to_median / to_ps)             # u_Ps s_N
+    if seed_term == 0.0:                                  # the S-N scatter alone: the conversion's life itself
+        margin, lower = sn_margin, sn_only_lower
+    else:
+        margin = math.sqrt(sn_margin ** 2 + seed_term ** 2)
+        lower = median * 10.0 ** (-margin)
+    per_seed = [math.inf if x == 0 else to_median / x for x in d]
+    return {"median": median, "lower": lower, "log10_margin": margin,
             "sn_log10_life_std": s_n, "sn_quantile": u, "seed_log10_std": s_seed, "seed_t_quantile": t_q,
-            "n_seeds": n, "life_per_seed": per_seed, "sn_only_lower": median * 10.0 ** (-u * s_n)}
+            "n_seeds": n, "life_per_seed": per_seed, "sn_only_lower": sn_only_lower}
 
 
 def dominant(assessment: Assessment, spring: str = "inner") -> dict:

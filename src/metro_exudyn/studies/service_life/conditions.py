@@ -12,7 +12,8 @@ The worker returns, per 1.2-coil position (paper §4.1: four axle boxes, both sp
 the static (preload) stress and the damage per km: rainflow (ASTM E1049-85) + Goodman + Miner of
 the total-stress history and Dirlik over its Welch PSD in the time domain, Dirlik over the
 frequency model's stress PSD in the frequency domain (:mod:`metro_exudyn.analysis.fatigue`), both
-on the median S-N curve (a curve at another survival probability scales every life by one factor).
+on the S-N curve at the survival probability its file states (another P_s scales every life by one
+factor, :func:`metro_exudyn.parts.materials.survival_life_factor`, applied once in assess).
 """
 from __future__ import annotations
 
@@ -153,7 +154,7 @@ def run_condition(case: Case) -> dict:
     -------
     dict
         Plain JSON types: the condition, the spring-set load, per 1.2-coil position the static
-        stress [MPa], rms dynamic stress [MPa] and damage per km (median S-N curve), contact-loss
+        stress [MPa], rms dynamic stress [MPa] and damage per km (on the S-N curve, at its file's P_s), contact-loss
         fraction, wall time.
     """
     from metro_exudyn.model.record import to_jsonable
