@@ -9,3 +9,12 @@ def test_caveat_names_the_below_knee_treatment():
     assert "Haibach" in fatigue_caveat("haibach") and "single-slope" not in fatigue_caveat("haibach")
     assert "without damage below the knee" in fatigue_caveat("cutoff")
     assert len({fatigue_caveat(b) for b in BELOW_KNEE}) == len(BELOW_KNEE)   # every treatment has its words
+
+
+def test_caveat_names_the_curves_survival_probability():
+    """The default curve stands for P_s 97.5 % (its file's scatter.survival_probability): the caveat
+    must not call it the median."""
+    from metro_exudyn.parts.materials import load_sn_curve
+    sn = load_sn_curve()
+    assert f"P_s = {100 * sn.survival_probability:g} %" in FATIGUE_CAVEAT
+    assert "median" not in FATIGUE_CAVEAT and "P_s = 50 %" in fatigue_caveat(survival_probability=0.5)

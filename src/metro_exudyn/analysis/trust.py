@@ -8,8 +8,8 @@
   one short record scatters widely about its expectation (the fatigue command measures it with
   Gaussian records of the ride's own PSD, ``--scatter-records``); below :data:`STABLE_FATIGUE_S`
   analysed seconds (the ride's default record) the life is flagged.
-- Life band: the S-N curve is a median (P_s = 50 %); with the material's stress scatter range
-  T_S = tau(10 %) / tau(90 %), the 10-90 % life range is T_N = T_S^m (Basquin), and the record's own
+- Life band: about the median life (the curve's life converted from its file's P_s); with the material's
+  stress scatter range T_S = tau(10 %) / tau(90 %), the 10-90 % life range is T_N = T_S^m (Basquin), and the record's own
   sampling scatter (10-90 % of single-record rainflow damage against the long-record expectation)
   multiplies onto it. Both are taken as log-normal and independent; the band is their combination.
 """
@@ -30,16 +30,17 @@ MINER_SUM = {"single_slope": "a single-slope Miner sum",
              "cutoff": "a Miner sum without damage below the knee"}
 
 
-def fatigue_caveat(below_knee: str = "single_slope") -> str:
-    """The caveat every fatigue output ends with, naming the S-N curve's treatment below the knee
-    (``SNCurve.below_knee``) so that it does not call a Haibach sum single-slope."""
-    return ("absolute lives are order-of-magnitude: median S-N curve (P_s = 50 %) estimated from "
-            "the FKM guideline with no spring test data, reconstructed spring and vehicle values, "
+def fatigue_caveat(below_knee: str = "single_slope", survival_probability: float = 0.975) -> str:
+    """The caveat every fatigue output ends with, naming the P_s the lives stand for (the curve's,
+    ``SNCurve.survival_probability``) and the treatment below the knee (``SNCurve.below_knee``), so
+    that it neither calls a 97.5 % curve the median nor a Haibach sum single-slope."""
+    return (f"absolute lives are order-of-magnitude: S-N curve at P_s = {100 * survival_probability:g} % "
+            "estimated with no spring test data, reconstructed spring and vehicle values, "
             f"{MINER_SUM[below_knee]}; ratios between cases (track, speed, spring, position) are what "
             "this tool is for")
 
 
-FATIGUE_CAVEAT = fatigue_caveat()   # the default curve's
+FATIGUE_CAVEAT = fatigue_caveat()   # the default curve's (models/materials/spring_steel.toml: P_s 97.5 %)
 
 
 def psd_bin_interval_dB(n_avg_equivalent: float, confidence: float = 0.95) -> tuple[float, float]:

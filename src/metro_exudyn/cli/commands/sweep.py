@@ -113,7 +113,7 @@ def _text(s: dict) -> str:
                      f"  {'-' if d is None else f'{d:19.3g}'}" + ("" if ratio is None else f"  {ratio:17.3g}"))
     if changed_track:
         lines.append(f"  * track model modified by --param {', '.join(changed_track)} (see its column)")
-    lines.append("  rms: " + RMS_DEFINITION.split(";")[0] + "; damage by Dirlik's method (median S-N curve: "
+    lines.append("  rms: " + RMS_DEFINITION.split(";")[0] + "; damage by Dirlik's method (on the S-N curve at its file's P_s: "
                  "ratios between cases, not absolute lives)")
     if any(n == "speed" for n, _ in g["params"]):
         trend = ("the inner-spring stress rises with speed at every step of this grid, its growth varying from "
