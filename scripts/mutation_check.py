@@ -103,8 +103,8 @@ def main() -> int:
         shutil.copytree(ROOT / "models", base)
         code, moved = run_suite(base, report, pytest_args)
         out["unmutated"] = {"passed": code == 0, "cases": len(moved), "moved": headline(moved, args.per_case)}
-        if not args.json:
-            print(f"unmutated models: {'pass' if code == 0 else 'FAIL'} ({len(moved)} cases)", flush=True)
+        progress = sys.stderr if args.json else sys.stdout     # --json keeps stdout for the summary
+        print(f"unmutated models: {'pass' if code == 0 else 'FAIL'} ({len(moved)} cases)", file=progress, flush=True)
         for m in chosen:
             models = Path(tmp) / m.name
             shutil.copytree(ROOT / "models", models)
@@ -114,9 +114,9 @@ def main() -> int:
             rec = {"name": m.name, "file": f"models/{m.file}", "key": f"{m.table}.{m.key}", "from": before, "to": after,
                    "caught": code == 1 and bool(counts), "cases_moved": counts, "quantities": headline(moved, args.per_case)}
             out["mutations"].append(rec)
+            print(f"{m.name}: {'caught' if rec['caught'] else 'NOT CAUGHT'} by {sum(counts.values())} quantities in "
+                  f"{len(counts)} cases ({', '.join(f'{c} {n}' for c, n in counts.items())})", file=progress, flush=True)
             if not args.json:
-                print(f"{m.name}: {'caught' if rec['caught'] else 'NOT CAUGHT'} by {sum(counts.values())} quantities in "
-                      f"{len(counts)} cases ({', '.join(f'{c} {n}' for c, n in counts.items())})", flush=True)
                 for q in rec["quantities"][:3 * args.per_case]:
                     print(f"    {q}")
     if args.json:
