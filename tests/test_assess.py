@@ -217,8 +217,9 @@ def test_cli_json_keys_and_files(tmp_path, capsys):
     assert main(["assess", "--domain", "frequency", "--workers", "1", "--json", "--out", str(out)]) == 0
     s = json.loads(capsys.readouterr().out)
     assert set(s["life_years"]) == {"inner", "outer"}
-    for sp in ("inner", "outer"):
-        assert 0 < s["life_years"][sp]["lower"] < s["life_years"][sp]["median"]
+    for sp in ("inner", "outer"):     # the corrugation fails the validity guards: no headline life
+        assert s["life_years"][sp]["status"] == "no valid life" and s["life_years"][sp]["median"] is None
+        assert 0 < s["life_detail"][sp]["lower"] < s["life_detail"][sp]["median"]
     assert s["survival_probability"] == 0.975
     keys = {"section", "load_case", "damage_per_year_inner", "damage_per_year_outer", "share_inner"}
     assert s["conditions"] and all(keys <= set(r) for r in s["conditions"])
@@ -227,7 +228,7 @@ def test_cli_json_keys_and_files(tmp_path, capsys):
     # (damage / that sum) add to 1 by construction
     for sp in ("inner", "outer"):
         year = sum(r[f"damage_per_year_{sp}"] for r in s["conditions"])
-        assert year * s["life_years"][sp]["lower"] == pytest.approx(1.0, rel=1e-9), sp
+        assert year * s["life_detail"][sp]["lower"] == pytest.approx(1.0, rel=1e-9), sp
     for f in ("report.md", "conditions.csv", "summary.json", "damage_shares.png", "life_distribution.png"):
         assert (out / f).is_file(), f
     assert json.loads((out / "summary.json").read_text())["record"]["version"]

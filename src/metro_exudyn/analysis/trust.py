@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from scipy import stats
 
 from metro_exudyn.model.bands import WELCH_SEGMENT_S
@@ -173,3 +174,162 @@ def band_verdict(bands: list[dict], check_band_Hz: tuple[float, float]) -> dict:
         text = (f"{n - len(outside)} of {n} bands {lo:g}-{hi:g} Hz within the time domain's 95 % interval "
                 f"(outside: {worst})")
     return {"n_bands": n, "n_inside": n - len(outside), "outside": outside, "text": text}
+
+
+# --- validity guards: where the model's assumptions stop holding ---------------------------------
+#
+# Each guard is {value, limit, ok} (ok: value <= limit; value, limit and ok null with a note where it
+# cannot be evaluated).  A condition that fails one is outside the model: the chain has no block
+# stop and no coil-to-coil contact, the wire is linear elastic, the frequency model cannot lose
+# wheel-rail contact.  Its damage is reported, flagged, and never summed as valid.
+
+WHEEL_CONTACT_LIMIT = 0.05    # wheels off the rail more than 5 % of the time: the Hertz contact's impacts dominate
+TWIN_CONTACT_LIMIT = 0.0      # the linear frequency model cannot open the contact: any loss in its time-domain twin
+# the chain has no coil contact: 1e-4 of the time (6 ms of a 60 s ride), not 0, as the frequency
+# domain's Gaussian estimate is never exactly 0
+COIL_CONTACT_LIMIT = 1e-4
+INVALID_SHARE_LIMIT = 0.01    # more of a spring's damage from invalid conditions: no valid life
+PEAK_DURATION_S = 60.0        # frequency domain: expected largest Gaussian peak over the default ride's analysed 60 s (like for like)
+SOLID_STRESS_FILE = "spring_steel_en13906"   # EN 13906-1's permissible solid-length stress, when the curve in use has none
+SPRING_GUARDS = ("deflection", "solid_stress", "torsional_yield", "coil_contact")
+CONDITION_GUARDS = ("wheel_contact", "frequency_twin_contact")
+GUARD_TEXT = {  # name -> (what, unit of value and limit)
+    "deflection": ("largest deflection against L0 - s_c - S_a (EN 13906-1 block travel less the minimum gap sum 0.02 n (D + d))", "m"),
+    "solid_stress": ("uncorrected shear peak against EN 13906-1's permissible solid-length stress", "MPa"),
+    "torsional_yield": ("corrected shear peak against the torsional yield", "MPa"),
+    "coil_contact": ("time fraction with adjacent active coils touching", "of the time"),
+    "wheel_contact": ("time fraction with a wheel off the rail (worst wheel)", "of the time"),
+    "frequency_twin_contact": ("time-domain twin's time fraction with a wheel off the rail", "of the time"),
+}
+
+
+def guard(value, limit, note: str | None = None) -> dict:
+    """{value, limit, ok}; value or limit None (or not finite): not evaluated, with ``note`` saying why."""
+    if value is None or limit is None or not (math.isfinite(value) and math.isfinite(limit)):
+        return {"value": None, "limit": None, "ok": None, "note": note or "not evaluated"}
+    g = {"value": float(value), "limit": float(limit), "ok": bool(value <= limit)}
+    if note:
+        g["note"] = note
+    return g
+
+
+def davenport_peak_factor(nu0_Hz: float, duration_s: float = PEAK_DURATION_S) -> float:
+    """Expected largest value of a stationary Gaussian process over ``duration_s`` in standard
+    deviations, sqrt(2 ln(nu0 T)) + 0.5772 / sqrt(2 ln(nu0 T)) (Davenport 1964); nu0 its mean
+    zero up-crossing rate."""
+    n = nu0_Hz * duration_s
+    if not n > 1:
+        return 0.0
+    r = math.sqrt(2.0 * math.log(n))
+    return r + 0.5772 / r
+
+
+def spring_extremes_time(spring, segment_forces: list) -> dict:
+    """Largest deflection [m], corrected and uncorrected shear peaks [Pa] and the time fraction with
+    touching coils of one spring from its total segment-force histories ([n_t, n_seg] per axle box,
+    chain order): the quantities its validity guards compare."""
+    from metro_exudyn.parts.spring import bergstraesser_factor, chain_layout, gap_per_active_coil, segment_deflections
+    layout = chain_layout(spring)
+    gap = gap_per_active_coil(spring)
+    closed = None
+    defl, peak = -math.inf, 0.0
+    for F in segment_forces:
+        F = np.asarray(F, dtype=float)
+        x = segment_deflections(layout, F)
+        defl = max(defl, float(x.sum(axis=-1).max()))
+        peak = max(peak, float(np.abs(F).max()) * layout.stress_per_force)
+        if gap is not None:
+            c = np.any(x >= layout.segment_coils * gap, axis=-1)
+            closed = c if closed is None else closed | c
+    return {"deflection_max_m": defl, "corrected_peak_Pa": peak,
+            "uncorrected_peak_Pa": peak / bergstraesser_factor(spring),
+            "coil_contact_fraction": None if closed is None else float(np.mean(closed))}
+
+
+def spring_extremes_frequency(spring, frequency_Hz, segment_force_transfer: list, static_segment_forces: list,
+                              roughness_psd, duration_s: float = PEAK_DURATION_S) -> dict:
+    """The quantities of :func:`spring_extremes_time` from the linear model: per axle box the segment
+    forces per unit roughness ([f, n_seg] complex), their static values and the roughness PSD
+    [m^2/Hz]; peaks are static + the expected Gaussian maximum over ``duration_s``
+    (:func:`davenport_peak_factor`), the coil-contact fraction the Gaussian probability that a
+    segment's compression reaches its free gap (worst segment)."""
+    from metro_exudyn.analysis.spectra import integrate_psd
+    from metro_exudyn.parts.spring import bergstraesser_factor, chain_layout, gap_per_active_coil
+    layout = chain_layout(spring)
+    gap = gap_per_active_coil(spring)
+    f = np.asarray(frequency_Hz, dtype=float)
+    k = layout.segment_stiffnesses
+
+    def peak(H, static):
+        S = np.abs(H) ** 2 * roughness_psd
+        m0, m2 = float(integrate_psd(f, S, f[0], f[-1])), float(integrate_psd(f, S * f ** 2, f[0], f[-1]))
+        sigma = math.sqrt(m0)
+        u = davenport_peak_factor(math.sqrt(m2 / m0), duration_s) if m0 > 0 else 0.0
+        return abs(static) + u * sigma, sigma
+
+    defl, force, contact = -math.inf, 0.0, 0.0 if gap is not None else None
+    for H, F0 in zip(segment_force_transfer, static_segment_forces):
+        H, F0 = np.asarray(H), np.asarray(F0, dtype=float)
+        defl = max(defl, peak(H @ (1.0 / k), float(np.sum(F0 / k)))[0])
+        for e in range(H.shape[1]):
+            p, sigma = peak(H[:, e], F0[e])
+            force = max(force, p)
+            if gap is not None and sigma > 0:
+                margin = layout.segment_coils[e] * gap * k[e] - F0[e]      # force that closes the segment's gaps
+                contact = max(contact, 0.5 * math.erfc(margin / (sigma * math.sqrt(2.0))))
+    peak_stress = force * layout.stress_per_force
+    return {"deflection_max_m": defl, "corrected_peak_Pa": peak_stress,
+            "uncorrected_peak_Pa": peak_stress / bergstraesser_factor(spring), "coil_contact_fraction": contact}
+
+
+def torsional_yield_Pa(curve) -> float | None:
+    """tau_y = (tau_y / R_m) R_m of an S-N curve (one wire's); None if its file states no ratio."""
+    r = getattr(curve, "torsional_yield_ratio", None)
+    return None if r is None else r * curve.tensile_strength_Pa
+
+
+def permissible_solid_stress_Pa(sn, wire_diameter_m: float) -> float:
+    """EN 13906-1's permissible uncorrected shear stress at solid length for a wire: from the curve's
+    file when it is EN 13906-1 diagrams with the table, else from :data:`SOLID_STRESS_FILE`."""
+    from metro_exudyn.parts.materials import FatigueDiagram, load_sn_curve
+    if not (isinstance(sn, FatigueDiagram) and sn.solid_stress is not None):
+        sn = load_sn_curve(SOLID_STRESS_FILE)
+    return sn.permissible_solid_stress_Pa(wire_diameter_m)
+
+
+def spring_guards(spring, extremes: dict | None, sn) -> dict:
+    """The four guards of one spring, keyed ``<guard>_<spring>``, from :func:`spring_extremes_time`
+    or :func:`spring_extremes_frequency` (None: a stored run without them, not evaluated)."""
+    from metro_exudyn.parts.spring import largest_working_deflection
+    name = spring.name
+    if extremes is None:
+        note = "not evaluated: the stored run predates the validity guards (rerun with --force)"
+        return {f"{g}_{name}": guard(None, None, note) for g in SPRING_GUARDS}
+    curve = sn.for_wire(spring.wire_diameter)
+    y = torsional_yield_Pa(curve)
+    no_free_length = "not evaluated: the spring file gives no free length ([helix] free_length)"
+    limit = largest_working_deflection(spring)
+    return {f"deflection_{name}": guard(extremes["deflection_max_m"], limit, None if limit is not None else no_free_length),
+            f"solid_stress_{name}": guard(extremes["uncorrected_peak_Pa"] / 1e6,
+                                          permissible_solid_stress_Pa(sn, spring.wire_diameter) / 1e6,
+                                          "not evaluated: the wire is outside EN 13906-1's solid-stress table"),
+            f"torsional_yield_{name}": guard(extremes["corrected_peak_Pa"] / 1e6, None if y is None else y / 1e6,
+                                             "not evaluated: the S-N file states no strength.torsional_yield_ratio"),
+            f"coil_contact_{name}": guard(extremes["coil_contact_fraction"], COIL_CONTACT_LIMIT,
+                                          None if extremes["coil_contact_fraction"] is not None else no_free_length)}
+
+
+def failed_guards(validity: dict, spring: str | None = None) -> list[str]:
+    """The guards that fail (ok False): the condition's own and, with ``spring``, that spring's."""
+    keep = CONDITION_GUARDS + tuple(f"{g}_{spring}" for g in SPRING_GUARDS) if spring else tuple(validity)
+    return [k for k in keep if k in validity and validity[k]["ok"] is False]
+
+
+def guard_text(name: str, g: dict) -> str:
+    """'name: value unit > limit unit (EXCEEDED)' or '... (not evaluated: why)', for the text outputs."""
+    base = name.rsplit("_", 1)[0] if name.rsplit("_", 1)[-1] in ("inner", "outer") else name
+    unit = GUARD_TEXT[base][1]
+    if g["ok"] is None:
+        return f"{name}: {g.get('note', 'not evaluated')}"
+    fmt = (lambda v: f"{100 * v:.3g} %") if unit == "of the time" else (lambda v: f"{v:.4g} {unit}")
+    return f"{name}: {fmt(g['value'])} {'<=' if g['ok'] else '>'} limit {fmt(g['limit'])}" + ("" if g["ok"] else " EXCEEDED")

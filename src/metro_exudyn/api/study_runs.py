@@ -80,14 +80,21 @@ class AssessRun(_StudyRun):
 
     def __repr__(self) -> str:
         s = self._summary
-        return f"AssessRun({s['duty']['name']}, {s['domain']} domain, inner median {s['life_years']['inner']['median']:.3g} years)"
+        m = s["life_years"]["inner"]["median"]
+        return (f"AssessRun({s['duty']['name']}, {s['domain']} domain, inner "
+                + ("no valid life)" if m is None else f"median {m:.3g} years)"))
 
-    def life_years(self, spring: str = "inner", bound: str = "median") -> float:
+    def life_years(self, spring: str = "inner", bound: str = "median", valid_only: bool = False) -> float | None:
         """Life [years] at the spring's critical position: the median or the lower bound at the
-        survival probability (:attr:`summary` ``["survival_probability"]``)."""
+        survival probability (:attr:`summary` ``["survival_probability"]``); None where the spring has
+        no valid life (``status``: invalid conditions carry more than 1 % of its damage).
+        ``valid_only``: the life of the valid conditions alone (None if none is valid)."""
         check_choice(spring, SPRING_NAMES, "spring")
         check_choice(bound, ("median", "lower"), "bound")
-        return self._summary["life_years"][spring][bound]
+        lf = self._summary["life_years"][spring]
+        if valid_only:
+            return None if lf["valid_only"] is None else lf["valid_only"][bound]
+        return lf[bound]
 
     def critical(self, spring: str = "inner") -> dict:
         """The spring's critical position: axle_box, end and its damage a year."""

@@ -226,6 +226,7 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
         _tab("materials.strength"),
         _q("materials.strength.tensile_strength", "Pa", **_POS),
         _q("materials.strength.ultimate_shear_ratio", "1", gt=0, le=1),
+        _q("materials.strength.torsional_yield_ratio", "1", gt=0, le=1, default=None),   # validity guard tau_y / R_m
         _tab("materials.sn_curve", when=("materials.kind", "sn_curve")),
         _q("materials.sn_curve.knee_cycles", "1", **_POS),
         _q("materials.sn_curve.knee_amplitude", "Pa", **_POS),   # and below tau_u (checked by the loader)

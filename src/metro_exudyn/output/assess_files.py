@@ -6,13 +6,15 @@ import io
 import os
 from pathlib import Path
 
+from metro_exudyn.analysis.trust import GUARD_TEXT, guard_text
 from metro_exudyn.model.record import dumps, run_record
 from metro_exudyn.studies.service_life.assess import Assessment, dominant, primary_method
 
 CONDITION_COLUMNS = ("section", "stretch", "load_case", "track", "roughness", "speed_km_per_h",
                      "distance_per_year_km", "spring_set_load_kN", "static_stress_inner_MPa",
                      "static_stress_outer_MPa", "contact_loss_fraction", "damage_per_year_inner",
-                     "damage_per_year_outer", "share_inner", "share_outer")
+                     "damage_per_year_outer", "share_inner", "share_outer", "valid_inner", "valid_outer")
+GUARD_UNIT_COLUMN = {"m": "m", "MPa": "MPa", "of the time": "fraction"}
 
 
 def assessment_summary(a: Assessment, out_dir: str | None = None) -> dict:
@@ -23,7 +25,7 @@ def assessment_summary(a: Assessment, out_dir: str | None = None) -> dict:
                   "sections": d.sections, "load_cases": d.load_cases, "provenance": d.provenance},
          "domain": a.domain, "method": primary_method(a.domain), "seeds": a.seeds, "settings": a.settings,
          "survival_probability": a.survival_probability,
-         "life_years": {sp: {"median": lf["median"], "lower": lf["lower"]} for sp, lf in a.life_years.items()},
+         "life_years": {sp: headline_life(lf, a.status[sp]) for sp, lf in a.life_years.items()},
          "life_detail": a.life_years,
          "critical_positions": a.critical,
          "dominant": {sp: {k: dominant(a, sp)[k] for k in ("section", "stretch", "load_case", f"share_{sp}")}
@@ -35,6 +37,14 @@ def assessment_summary(a: Assessment, out_dir: str | None = None) -> dict:
          "sn_curve": a.sn_summary, "runs": a.runs,
          "record": _record(a), "out_dir": out_dir}
     return s
+
+
+def headline_life(life: dict, status: dict) -> dict:
+    """A spring's headline life: the median and lower bound over every condition, or none (null)
+    where invalid conditions carry more than 1 % of its damage; its status, the invalid conditions
+    and the valid conditions' own life (``valid_only``) either way."""
+    valid = status["status"] == "valid"
+    return {"median": life["median"] if valid else None, "lower": life["lower"] if valid else None, **status}
 
 
 def _record(a: Assessment) -> dict:
@@ -57,14 +67,54 @@ def conditions_csv(a: Assessment) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     cols = list(CONDITION_COLUMNS) + ([c for c in a.conditions[0] if c.endswith("_dirlik")] if a.conditions else [])
-    w.writerow(cols)
+    guards = list(a.conditions[0]["validity"]) if a.conditions else []
+
+    def unit(g):
+        base = g.rsplit("_", 1)[0] if g.rsplit("_", 1)[-1] in ("inner", "outer") else g
+        return GUARD_UNIT_COLUMN[GUARD_TEXT[base][1]]
+    w.writerow(cols + [f"{g}_{part}_{unit(g)}" for g in guards for part in ("value", "limit")] + [f"{g}_ok" for g in guards])
     for r in a.conditions:
-        w.writerow([repr(r[c]) if isinstance(r[c], float) else r[c] for c in cols])
+        v = r["validity"]
+        w.writerow([repr(r[c]) if isinstance(r[c], float) else r[c] for c in cols]
+                   + ["" if v[g][part] is None else repr(v[g][part]) for g in guards for part in ("value", "limit")]
+                   + ["not evaluated" if v[g]["ok"] is None else v[g]["ok"] for g in guards])
     return buf.getvalue()
 
 
 def _fmt(x: float) -> str:
     return "inf" if x == float("inf") else f"{x:.3g}"
+
+
+def _life(x) -> str:
+    return "no valid life" if x is None else _fmt(x)
+
+
+def validity_lines(s: dict) -> list[str]:
+    """Each spring's status and, per failed guard, the conditions with value and limit (the text
+    outputs and report.md)."""
+    lines = []
+    for sp in ("inner", "outer"):
+        lf = s["life_years"][sp]
+        vo = lf["valid_only"]
+        head = (f"{sp} spring: {lf['status']}: {100 * lf['invalid_share']:.4g} % of its damage from "
+                f"{len(lf['invalid_conditions'])} invalid condition(s) (limit 1 %)")
+        if vo is not None:
+            head += (f"; valid conditions alone ({vo['n_conditions']}): median {_fmt(vo['median'])} years, lower "
+                     f"{_fmt(vo['lower'])} years at axle box {vo['critical_position']['axle_box']}, "
+                     f"{vo['critical_position']['coils_from_end']:.1f} coils from the {vo['critical_position']['end']}")
+        lines.append(head)
+    for r in s["conditions"]:
+        failed = [g for g, v in r["validity"].items() if v["ok"] is False]
+        if failed:
+            lines.append(f"- {r['section']} ({r['stretch']}), {r['load_case']}: "
+                         + "; ".join(guard_text(g, r["validity"][g]) for g in failed))
+    unevaluated = sorted({g for r in s["conditions"] for g, v in r["validity"].items() if v["ok"] is None})
+    if unevaluated:
+        notes = {g: next(r["validity"][g]["note"] for r in s["conditions"] if r["validity"][g]["ok"] is None)
+                 for g in unevaluated}
+        lines.append("Not evaluated (no condition is invalidated by them): "
+                     + "; ".join(f"{g} ({n})" for g, n in notes.items()))
+    return lines
 
 
 def report_markdown(s: dict) -> str:
@@ -82,7 +132,8 @@ def report_markdown(s: dict) -> str:
     for sp in ("inner", "outer"):
         c, lf = s["critical_positions"][sp], s["life_years"][sp]
         lines.append(f"| {sp} | axle box {c['axle_box']}, {c['coils_from_end']:.1f} coils from the {c['end']} | "
-                     f"{_fmt(c['damage_per_year'])} | {_fmt(lf['median'])} | {_fmt(lf['lower'])} |")
+                     f"{_fmt(c['damage_per_year'])} | {_life(lf['median'])} | {_life(lf['lower'])} |")
+    lines += ["", "## Validity", ""] + validity_lines(s)
     for sp in ("inner", "outer"):
         dm = s["dominant"][sp]
         lines.append("")
@@ -93,13 +144,14 @@ def report_markdown(s: dict) -> str:
     lines += ["", "## Conditions", "",
               "| section | stretch | load case | speed [km/h] | distance [km/yr] | spring-set load [kN] | "
               f"inner static [MPa] | {contact_head} | inner damage [1/yr] | share inner [%] | outer damage [1/yr] | "
-              "share outer [%] |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "share outer [%] | failed guards |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in s["conditions"]:
         lines.append(f"| {r['section']} | {r['stretch']} | {r['load_case']} | {r['speed_km_per_h']:.0f} | "
                      f"{r['distance_per_year_km']:.4g} | {r['spring_set_load_kN']:.2f} | "
                      f"{r['static_stress_inner_MPa']:.1f} | {100 * r['contact_loss_fraction']:.1f} | "
                      f"{_fmt(r['damage_per_year_inner'])} | {100 * r['share_inner']:.2f} | "
-                     f"{_fmt(r['damage_per_year_outer'])} | {100 * r['share_outer']:.2f} |")
+                     f"{_fmt(r['damage_per_year_outer'])} | {100 * r['share_outer']:.2f} | "
+                     f"{', '.join(g for g, v in r['validity'].items() if v['ok'] is False) or 'none'} |")
     det = s["life_detail"]["inner"]
     lines += ["", "## How the bounds are made", "",
               f"S-N life scatter s_N = {det['sn_log10_life_std']:.3f} (log10), quantile u = {det['sn_quantile']:.3f}; "

@@ -119,6 +119,7 @@ class SNCurve:
     provenance: dict = field(default_factory=dict, compare=False)
     mean_stress_line: DiagramLine | None = None   # the line tau_a_eq refers to (None: Goodman on tau_u)
     wire_diameter_m: float | None = None          # the wire the curve was built for (diagram curves)
+    torsional_yield_ratio: float | None = None    # tau_y / R_m (validity guard; None: the file states none)
 
     def __post_init__(self):
         # guard for curves built in code; files are checked key by key in load_sn_curve
@@ -265,6 +266,7 @@ class FatigueDiagram:
     source: str = ""
     solid_stress: tuple[tuple[float, ...], tuple[float, ...]] | None = None   # (wire diameters, permissible)
     provenance: dict = field(default_factory=dict, compare=False)
+    torsional_yield_ratio: float | None = None    # tau_y / R_m (validity guard; None: the file states none)
 
     def _at(self, values, d: float, what: str) -> float:
         lo, hi = self.wire_diameters_m[0], self.wire_diameters_m[-1]
@@ -298,7 +300,7 @@ class FatigueDiagram:
                        design_survival_probability=self.design_survival_probability,
                        description=f"{self.description}; wire d = {wire_diameter_m * 1e3:.4g} mm",
                        source=self.source, provenance=dict(self.provenance), mean_stress_line=hi,
-                       wire_diameter_m=wire_diameter_m)
+                       wire_diameter_m=wire_diameter_m, torsional_yield_ratio=self.torsional_yield_ratio)
 
     def with_below_knee(self, treatment: str) -> "FatigueDiagram":
         return replace(self, below_knee=treatment)
@@ -390,6 +392,7 @@ def load_sn_curve(path: str | Path = DEFAULT_SN_CURVE, below_knee: str | None = 
     st = t.table("strength")
     r_m = st.quantity("tensile_strength")
     ratio = st.quantity("ultimate_shear_ratio")
+    yield_ratio = st.quantity("torsional_yield_ratio")
     st.done()
     if below_knee is not None and below_knee not in BELOW_KNEE:
         raise ModelError(f"below_knee '{below_knee}' not allowed (allowed: {', '.join(BELOW_KNEE)})")
@@ -398,7 +401,8 @@ def load_sn_curve(path: str | Path = DEFAULT_SN_CURVE, below_knee: str | None = 
         scatter_range, curve_ps, design_ps = _read_scatter(t, required=True)
         t.done()
         diagram = FatigueDiagram(**data, strength_scatter_range=scatter_range, survival_probability=curve_ps,
-                                 design_survival_probability=design_ps, provenance=dict(t.provenance))
+                                 design_survival_probability=design_ps, provenance=dict(t.provenance),
+                                 torsional_yield_ratio=yield_ratio)
         for d in diagram.wire_diameters_m:    # every tabulated wire gives a curve (slope > 0, knee < tau_u)
             _check_knee(diagram.for_wire(d), t)
         return diagram if below_knee is None else diagram.with_below_knee(below_knee)
@@ -418,7 +422,7 @@ def load_sn_curve(path: str | Path = DEFAULT_SN_CURVE, below_knee: str | None = 
     return SNCurve(knee_cycles=n_k, knee_amplitude_Pa=tau_k, exponent=m, tensile_strength_Pa=r_m,
                    ultimate_shear_ratio=ratio, below_knee=treatment, strength_scatter_range=scatter_range,
                    survival_probability=curve_ps, design_survival_probability=design_ps, description=description,
-                   source=str(file), provenance=dict(t.provenance))
+                   source=str(file), provenance=dict(t.provenance), torsional_yield_ratio=yield_ratio)
 
 
 def _read_scatter(t, required: bool) -> tuple[float, float, float]:

@@ -165,6 +165,55 @@ def preload_share(ss: SpringSet, name: str) -> float:
     return ss.preload * (k_i if name == "inner" else k_o) / (k_i + k_o)
 
 
+# --- block length and travel (EN 13906-1): the validity guards' limits ------------------------
+
+# EN 13906-1:2013, hot-coiled springs: S_a = 0.02 n (D + d), the minimum sum of gaps between active
+# coils at the largest working deflection (clause number not verified: the standard's text was not at hand)
+MIN_GAP_SUM_FACTOR = 0.02
+
+
+def block_length(s: CoilSpring) -> float:
+    """Solid (block) length s_c = n_t d of a spring with closed and ground ends (EN 13906-1:2013) [m]."""
+    return s.total_coils * s.wire_diameter
+
+
+def minimum_gap_sum(s: CoilSpring) -> float:
+    """EN 13906-1:2013's minimum sum of gaps between the active coils of a hot-coiled spring at its
+    largest working deflection, S_a = 0.02 n (D + d) [m]."""
+    return MIN_GAP_SUM_FACTOR * s.active_coils * (s.coil_diameter + s.wire_diameter)
+
+
+def largest_working_deflection(s: CoilSpring) -> float | None:
+    """L_0 - s_c - S_a: the deflection beyond which the gaps fall below EN 13906-1's minimum [m];
+    None without a free length (the spring file's optional [helix] table)."""
+    if s.helix is None:
+        return None
+    return s.helix.free_length - block_length(s) - minimum_gap_sum(s)
+
+
+def gap_per_active_coil(s: CoilSpring) -> float | None:
+    """Free gap between adjacent active coils, (L_0 - n_t d) / n (uniform pitch, closed and ground
+    ends) [m]; None without a free length."""
+    if s.helix is None:
+        return None
+    return (s.helix.free_length - block_length(s)) / s.active_coils
+
+
+def segment_deflections(layout: "ChainLayout", segment_forces: np.ndarray) -> np.ndarray:
+    """Compression of each chain segment, F_e / k_e [..., N+1] [m] (segments in series: they add up
+    to the spring's deflection)."""
+    return np.asarray(segment_forces) / layout.segment_stiffnesses
+
+
+def coil_spring_from_record(record: dict, name: str) -> CoilSpring:
+    """The CoilSpring a run record holds (``dataclasses.asdict`` of the spring, as every ride records it)."""
+    r = dict(record)
+    helix = r.pop("helix", None)
+    return CoilSpring(**{**r, "name": name, "chain": ChainParams(**r["chain"]), "paper": PaperTargets(
+        **{k: tuple(v) if isinstance(v, list) else v for k, v in r["paper"].items()}),
+        "helix": None if helix is None else HelixData(**helix)})
+
+
 # --- chain layout ---------------------------------------------------------------------------
 
 @dataclass(frozen=True)

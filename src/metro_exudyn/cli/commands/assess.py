@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from metro_exudyn.api.settings import DOMAINS, EXECUTORS, SWEEP_DAMPING_MODELS, RideSettings, SweepSettings
 from metro_exudyn.api.study_runs import run_assess_study
+from metro_exudyn.output.assess_files import validity_lines
 
 DEFAULT_SEEDS = 3
 QUICK_DURATION_S = 12.0       # --quick: 10 s analysed per ride (rainflow scatter about -40/+45 % at 16 s)
@@ -58,14 +59,20 @@ def _text(s: dict) -> str:
     for sp in ("inner", "outer"):
         c, lf = s["critical_positions"][sp], s["life_years"][sp]
         dm = s["dominant"][sp]
-        lines.append(f"  {sp}: median {lf['median']:.3g} years, lower {lf['lower']:.3g} years at axle box "
+        life = ("no valid life" if lf["median"] is None
+                else f"median {lf['median']:.3g} years, lower {lf['lower']:.3g} years")
+        lines.append(f"  {sp}: {life} at axle box "
                      f"{c['axle_box']}, 1.2 coils from the {c['end']}; dominant: {dm['section']} ({dm['stretch']}), "
                      f"{dm['load_case']} ({100 * dm[f'share_{sp}']:.1f} %)")
-    lines.append("  section            stretch      load     km/h  km/yr    inner dmg/yr  share   outer dmg/yr  share")
+    lines.append("Validity (guards with value and limit):")
+    lines += [f"  {line}" for line in validity_lines(s)]
+    lines.append("  section            stretch      load     km/h  km/yr    inner dmg/yr  share   outer dmg/yr  share  failed guards")
     for r in s["conditions"]:
+        failed = [g for g, v in r["validity"].items() if v["ok"] is False]
         lines.append(f"  {r['section'][:18]:18s} {r['stretch'][:12]:12s} {r['load_case'][:8]:8s} "
                      f"{r['speed_km_per_h']:4.0f} {r['distance_per_year_km']:7.0f}  {r['damage_per_year_inner']:12.3g} "
-                     f"{100 * r['share_inner']:5.1f}%  {r['damage_per_year_outer']:12.3g} {100 * r['share_outer']:5.1f}%")
+                     f"{100 * r['share_inner']:5.1f}%  {r['damage_per_year_outer']:12.3g} {100 * r['share_outer']:5.1f}%  "
+                     f"{', '.join(failed) or 'none'}")
     lines.append(f"  {s['n_condition_runs']} condition runs ({s['n_computed']} computed, {s['n_resumed']} resumed) "
                  f"in {s['wall_time_s']:.1f} s")
     if s["out_dir"]:

@@ -22,6 +22,15 @@
 
 Time domain: rainflow (the primary estimate) and Dirlik over the Welch PSD; frequency domain:
 Dirlik over the frequency model's stress PSD.
+
+5. Validity: every condition carries the guards of :mod:`metro_exudyn.analysis.trust` (deflection
+   beyond L0 - s_c - S_a, uncorrected shear peak above EN 13906-1's solid-length stress, corrected
+   shear peak above the torsional yield, touching coils, wheels off the rail > 5 % of the time, a
+   frequency-domain condition whose time-domain twin loses contact).  A condition failing one of
+   the guards of a spring (or its own) is invalid for that spring; if invalid conditions carry more
+   than 1 % of the spring's damage at its critical position, the spring has no valid life (its
+   headline median and lower bound are null, ``status: "no valid life"``) and the life of the valid
+   conditions alone is reported as such (``valid_only``), the invalid ones named.
 """
 from __future__ import annotations
 
@@ -34,6 +43,7 @@ from statistics import NormalDist
 
 import numpy as np
 
+from metro_exudyn.analysis.trust import failed_guards
 from metro_exudyn.model.config import ModelError, warn
 from metro_exudyn.parts.duty import DutyCycle
 from metro_exudyn.parts.materials import DEFAULT_SN_CURVE
@@ -64,6 +74,7 @@ class Assessment:
     resumed: list = field(default_factory=list)
     failed: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)     # the conditions' shared settings (SweepSettings.spec)
+    status: dict = field(default_factory=dict)       # spring -> validity status, invalid share, valid-only life
 
 
 def primary_method(domain: str) -> str:
@@ -158,7 +169,8 @@ def assess(duty: DutyCycle, out: Path, *, domain: str = "time", seeds: int = 3, 
         raise ModelError(f"{len(failed)} of {len(cases)} condition runs failed (first: {first}); finished "
                          f"ones are stored in {out}: rerun to retry the others")
     rows = {cid: store.read(cid) for cid in (c.case_id for c in cases)}
-    result = summarise(duty, by_condition, rows, sn, ps, domain)
+    twins = time_domain_twins(store) if domain == "frequency" else None
+    result = summarise(duty, by_condition, rows, sn, ps, domain, twins)
     result.wall_time_s, result.computed, result.resumed = wall, computed, resumed
     unused = ("roughness", "track", "speed_km_per_h") + (("damping",) if domain == "time" else
                                                           ("duration", "run_in", "dt", "contact"))
@@ -170,8 +182,102 @@ def _damage_per_km(row: dict, method: str) -> np.ndarray:
     return np.array([p[f"damage_per_km_{method}"] for p in row["positions"]], dtype=float)
 
 
-def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, domain: str) -> Assessment:
-    """Miner over the exposures, critical positions and lives from the stored condition rows."""
+def _twin_key(row: dict) -> tuple:
+    return (row["track"], round(float(row["speed_km_per_h"]), 6), row["roughness"], round(float(row["car_body_mass_kg"]), 6))
+
+
+def time_domain_twins(store: CaseStore) -> dict:
+    """Time-domain runs in the store (an earlier ``--domain time`` assessment in the same DIR):
+    (track, speed, roughness, car-body mass) -> their rows, the frequency-domain conditions' twins."""
+    import json
+    out: dict = {}
+    for p in sorted(store.cases_dir.glob("*.json")):
+        try:
+            row = json.loads(p.read_text(encoding="utf-8"))
+            if row.get("domain") == "time":
+                out.setdefault(_twin_key(row), []).append(row)
+        except (ValueError, KeyError, TypeError, OSError):
+            continue          # not a condition row: not a twin
+    return out
+
+
+def condition_validity(rows: list, spring_set, sn, domain: str, twins: dict | None) -> dict:
+    """The guards of one condition (its rows: one per seed) {guard: {value, limit, ok}}: per spring
+    the largest deflection and stress peaks over the seeds and the mean coil-contact fraction; the
+    worst wheel's contact-loss fraction (time domain; the frequency domain's Gaussian probability of
+    a tensile contact force); for a frequency-domain condition its time-domain twin's, where the
+    store holds it ("not evaluated" otherwise)."""
+    from metro_exudyn.analysis import trust
+    v = {}
+    if domain == "time" and all("contact_loss_fraction_worst_wheel" in r for r in rows):
+        v["wheel_contact"] = trust.guard(float(np.mean([r["contact_loss_fraction_worst_wheel"] for r in rows])),
+                                         trust.WHEEL_CONTACT_LIMIT)
+    elif domain == "frequency":
+        v["wheel_contact"] = trust.guard(float(rows[0]["contact_loss_fraction"]), trust.WHEEL_CONTACT_LIMIT,
+                                         "Gaussian probability of a tensile contact force (the linear model cannot open)")
+    else:
+        v["wheel_contact"] = trust.guard(None, None, "not evaluated: the stored run predates the validity guards "
+                                                     "(rerun with --force)")
+    if domain == "time":
+        v["frequency_twin_contact"] = trust.guard(None, None, "not applicable: a time-domain condition (wheel_contact "
+                                                              "guards its own contact)")
+    else:
+        twin = (twins or {}).get(_twin_key(rows[0]))
+        v["frequency_twin_contact"] = (
+            trust.guard(None, None, "not evaluated: no time-domain run of this condition in the store (run "
+                                    "assess --domain time into the same --out DIR)") if not twin else
+            trust.guard(float(np.mean([r.get("contact_loss_fraction_worst_wheel", r["contact_loss_fraction"])
+                                       for r in twin])), trust.TWIN_CONTACT_LIMIT,
+                        f"{len(twin)} time-domain run(s) of this condition in the store"))
+    for sp in SPRING_NAMES:
+        ex = [r.get("extremes", {}).get(sp) for r in rows]
+        if any(e is None for e in ex):
+            merged = None
+        else:
+            fractions = [e["coil_contact_fraction"] for e in ex]
+            merged = {k: max(e[k] for e in ex) for k in ("deflection_max_m", "corrected_peak_Pa", "uncorrected_peak_Pa")}
+            merged["coil_contact_fraction"] = None if None in fractions else float(np.mean(fractions))
+        v.update(trust.spring_guards(spring_set.spring(sp), merged, sn))
+    return v
+
+
+def condition_label(row: dict) -> str:
+    stretch = "" if row["stretch"] == "whole" else f" ({row['stretch']})"
+    return f"{row['section']}{stretch}, {row['load_case']}, {row['speed_km_per_h']:.0f} km/h"
+
+
+def validity_status(per_year: np.ndarray, valid: np.ndarray, positions: list, spring: str, conditions: list,
+                    curve, ps: float) -> dict:
+    """A spring's status from its damage a year per exposure, seed and position ([n_exp, n_seed, n_pos])
+    and which exposures are valid for it: the share of its damage (critical position, seed mean) from
+    invalid conditions; above :data:`~metro_exudyn.analysis.trust.INVALID_SHARE_LIMIT` no valid life.
+    The valid conditions' own life (their critical position) is reported either way."""
+    from metro_exudyn.analysis.trust import INVALID_SHARE_LIMIT
+    ks = [k for k, p in enumerate(positions) if p["spring"] == spring]
+    mean = per_year.sum(axis=0).mean(axis=0)
+    k_all = max(ks, key=lambda k: mean[k])
+    total = float(mean[k_all])
+    invalid = float(per_year[~valid, :, k_all].sum(axis=0).mean()) if np.any(~valid) else 0.0
+    share = invalid / total if total > 0 else 0.0
+    out = {"status": "no valid life" if share > INVALID_SHARE_LIMIT else "valid", "invalid_share": share,
+           "invalid_conditions": [condition_label(c) for c, ok in zip(conditions, valid) if not ok],
+           "valid_only": None}
+    if np.any(valid):
+        kept = per_year[valid].sum(axis=0)                         # [n_seed, n_pos]
+        k = max(ks, key=lambda j: kept[:, j].mean())
+        lf = life_bounds(kept[:, k], curve, ps, where=f"{spring} spring, valid conditions only")
+        p = positions[k]
+        out["valid_only"] = {"median": lf["median"], "lower": lf["lower"], "damage_per_year": float(kept[:, k].mean()),
+                             "critical_position": {"axle_box": p["axle_box"], "end": p["end"],
+                                                   "coils_from_end": p["coils_from_end"]},
+                             "n_conditions": int(np.sum(valid))}
+    return out
+
+
+def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, domain: str,
+              twins: dict | None = None) -> Assessment:
+    """Miner over the exposures, critical positions and lives from the stored condition rows; the
+    validity guards of every condition and each spring's status (:func:`validity_status`)."""
     method = primary_method(domain)
     methods = [method] + (["dirlik"] if domain == "time" else [])
     seeds = [c.seed if domain == "time" else None for c in next(iter(by_condition.values()))]
@@ -203,7 +309,7 @@ def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, do
     curves = {sp: sn.for_wire(wires.spring(sp).wire_diameter) for sp in SPRING_NAMES}   # diagrams: per wire
     life = {sp: life_bounds(total[:, k], curves[sp], ps, where=f"{sp} spring, critical position")
             for sp, k in crit_idx.items()}
-    conditions = []
+    conditions, validity = [], {}
     tot_crit = {sp: mean[k] for sp, k in crit_idx.items()}
     for i, e in enumerate(exposures):
         cases = by_condition[condition_key(e.track, e.speed_m_s, e.roughness, e.load_case)]
@@ -222,11 +328,20 @@ def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, do
         if domain == "time":
             for sp, k in crit_idx.items():
                 row[f"damage_per_year_{sp}_dirlik"] = float(per["dirlik"][i, :, k].mean())
+        key = condition_key(e.track, e.speed_m_s, e.roughness, e.load_case)
+        if key not in validity:
+            validity[key] = condition_validity([rows[c.case_id] for c in cases], wires, sn, domain, twins)
+        row["validity"] = validity[key]
+        for sp in SPRING_NAMES:
+            row[f"failed_guards_{sp}"] = failed_guards(validity[key], sp)
+            row[f"valid_{sp}"] = not row[f"failed_guards_{sp}"]
         conditions.append(row)
     runs = [rows[c.case_id] for cs in by_condition.values() for c in cs]
     shortest = min(life, key=lambda sp: life[sp]["lower"])      # the curve reported: the shorter-lived spring's
+    status = {sp: validity_status(per[method], np.array([c[f"valid_{sp}"] for c in conditions]), positions, sp,
+                                  conditions, curves[sp], ps) for sp in SPRING_NAMES}
     return Assessment(duty, domain, seeds, ps, curves[shortest].summary(), conditions, positions, critical, life,
-                      runs, 0.0)
+                      runs, 0.0, status=status)
 
 
 def life_bounds(damage_per_year_per_seed, sn, ps: float, where: str = "") -> dict:

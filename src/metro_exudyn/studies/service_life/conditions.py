@@ -23,10 +23,12 @@ import time
 
 import numpy as np
 
+from metro_exudyn.analysis.trust import spring_extremes_frequency, spring_extremes_time
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.model.units import KMH
 from metro_exudyn.parts.duty import DutyCycle, loaded_vehicle
 from metro_exudyn.parts.materials import DEFAULT_SN_CURVE
+from metro_exudyn.parts.spring import SPRING_NAMES
 from metro_exudyn.studies.sweep import Case, SweepSettings, case_models
 from metro_exudyn.studies.sweep.case import base_vehicle
 from metro_exudyn.studies.sweep.grid import FREQUENCY_GRID_HZ
@@ -73,7 +75,6 @@ def condition_cases(duty: DutyCycle, settings: SweepSettings, seeds: int,
 
 def _positions(vehicle):
     from metro_exudyn.analysis.records import coils_from_bottom
-    from metro_exudyn.parts.spring import SPRING_NAMES
     for a in range(4):
         for spring in SPRING_NAMES:
             for end in ("bottom", "top"):
@@ -105,6 +106,9 @@ def _time_positions(case: Case, vehicle, track, sn) -> tuple[list[dict], dict]:
                     "damage_per_km_dirlik": fa.spectral_damage(f, p, T, static, curve, "dirlik") / km})
     fc = res.contact_force
     extra = {"contact_loss_fraction": float(np.mean(fc <= 0.0)), "min_contact_force_kN": float(fc.min()) / 1e3,
+             "contact_loss_fraction_worst_wheel": float(np.max(np.mean(fc <= 0.0, axis=0))),
+             "extremes": {sp: spring_extremes_time(vehicle.spring_set.spring(sp), [res.segment_forces[(a, sp)] for a in range(4)])
+                          for sp in SPRING_NAMES},
              "static_contact_force_kN": float(np.mean(res.static_contact_force)) / 1e3,
              "analysed_s": float(len(res.t) / res.fs), "integration_wall_time_s": res.wall_time_s}
     return out, extra
@@ -133,12 +137,15 @@ def _frequency_positions(case: Case, vehicle, track, sn) -> tuple[list[dict], di
                     "damage_per_km_dirlik": fa.spectral_damage(f, S, km_s, static,
                                                                sn.for_wire(vehicle.spring_set.spring(spring).wire_diameter),
                                                                "dirlik")})
+    extremes = {sp: spring_extremes_frequency(vehicle.spring_set.spring(sp), f, [resp.segment_force[(a, sp)] for a in range(4)],
+                                              [seg[(a, sp)] for a in range(4)], Sz) for sp in SPRING_NAMES}
     P = resp.contact_force
     rms_P = max(float(rms_from_psd(f, np.abs(P[:, w]) ** 2 * Sz, f[0], f[-1])) for w in range(4))
     extra = {"static_contact_force_kN": float(np.mean(model.wheel_loads)) / 1e3,
              "max_rms_contact_force_kN": rms_P / 1e3,
              # Gaussian contact force: probability of tension (the linear model cannot open)
-             "contact_loss_fraction": float(0.5 * math.erfc(float(np.min(model.wheel_loads)) / rms_P / math.sqrt(2)))}
+             "contact_loss_fraction": float(0.5 * math.erfc(float(np.min(model.wheel_loads)) / rms_P / math.sqrt(2))),
+             "extremes": extremes}
     return out, extra
 
 
@@ -155,7 +162,8 @@ def run_condition(case: Case) -> dict:
     dict
         Plain JSON types: the condition, the spring-set load, per 1.2-coil position the static
         stress [MPa], rms dynamic stress [MPa] and damage per km (on the S-N curve, at its file's P_s), contact-loss
-        fraction, wall time.
+        fraction, per spring the extremes its validity guards compare
+        (:func:`metro_exudyn.analysis.trust.spring_extremes_time` / ``_frequency``), wall time.
     """
     from metro_exudyn.model.record import to_jsonable
     from metro_exudyn.parts.materials import load_sn_curve
