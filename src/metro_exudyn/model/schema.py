@@ -276,6 +276,11 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
         _t("duty.vehicle", default="metro_b"),
         _tab("duty.traffic"),
         _q("duty.traffic.annual_distance", "m", **_POS),
+        _tab("duty.fleet", default=None),           # fleet numbers of assess (optional)
+        _i("duty.fleet.cars", ge=1),
+        _i("duty.fleet.spring_sets_per_car", ge=1),   # axle boxes per car: one inner and one outer spring each
+        _q("duty.fleet.design_life", "s", **_POS),
+        _q("duty.fleet.inspection_target_probability", "1", gt=0, lt=1),
         _tab("duty.sections"),
         _tab("duty.sections.*"),
         _t("duty.sections.*.description", default=""),

@@ -27,6 +27,7 @@ def assessment_summary(a: Assessment, out_dir: str | None = None) -> dict:
          "survival_probability": a.survival_probability,
          "life_years": {sp: headline_life(lf, a.status[sp]) for sp, lf in a.life_years.items()},
          "life_detail": a.life_years,
+         "fleet": a.fleet,
          "critical_positions": a.critical,
          "dominant": {sp: {k: dominant(a, sp)[k] for k in ("section", "stretch", "load_case", f"share_{sp}")}
                       for sp in ("inner", "outer")},
@@ -117,6 +118,26 @@ def validity_lines(s: dict) -> list[str]:
     return lines
 
 
+def fleet_lines(s: dict) -> list[str]:
+    """The fleet numbers in words (text output and report.md)."""
+    f = s["fleet"]
+    if f is None:
+        return ["No fleet numbers: the duty file has no [fleet] table."]
+    lines = [f"{f['cars']} cars x {f['spring_sets_per_car']} spring sets (inner and outer counted separately), "
+             f"design life {f['design_life_years']:g} years, inspection target P_f = {100 * f['inspection_target_probability']:g} %; "
+             f"life log-normal ({f['scatter']}); {f['renewal']}."]
+    for sp, v in f["springs"].items():
+        if v is None:
+            lines.append(f"{sp} spring: no life to count (no valid condition)")
+            continue
+        lines.append(f"{sp} spring ({v['basis']}): {v['n_springs']} springs, median {_fmt(v['median_life_years'])} years, "
+                     f"s = {v['log10_std']:.3f} (log10); P(fracture within {f['design_life_years']:g} years) "
+                     f"{v['fracture_probability_design_life']:.3g}; {v['fractures_per_year']:.3g} fractures a year "
+                     f"(renewal rate {v['fractures_per_year_renewal']:.3g}); inspection interval "
+                     f"{_fmt(v['inspection_interval_years'])} years")
+    return lines
+
+
 def report_markdown(s: dict) -> str:
     d = s["duty"]
     lines = [f"# Service life of the primary springs: {d['name']}", "",
@@ -133,7 +154,7 @@ def report_markdown(s: dict) -> str:
         c, lf = s["critical_positions"][sp], s["life_years"][sp]
         lines.append(f"| {sp} | axle box {c['axle_box']}, {c['coils_from_end']:.1f} coils from the {c['end']} | "
                      f"{_fmt(c['damage_per_year'])} | {_life(lf['median'])} | {_life(lf['lower'])} |")
-    lines += ["", "## Validity", ""] + validity_lines(s)
+    lines += ["", "## Validity", ""] + validity_lines(s) + ["", "## Fleet", ""] + fleet_lines(s)
     for sp in ("inner", "outer"):
         dm = s["dominant"][sp]
         lines.append("")

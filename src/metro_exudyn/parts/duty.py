@@ -87,6 +87,19 @@ class Exposure:
     distance_per_year_m: float
 
 
+YEAR_S = 365.25 * 86400.0           # a Julian year [s]: the duty file's design life is in SI seconds
+
+
+@dataclass(frozen=True)
+class Fleet:
+    """The fleet that runs the line: for the expected fractures a year and the inspection interval."""
+
+    cars: int
+    spring_sets_per_car: int           # axle boxes per car, each one inner and one outer spring
+    design_life_years: float
+    inspection_target_probability: float   # fracture probability at which a spring is to be inspected
+
+
 @dataclass(frozen=True)
 class DutyCycle:
     name: str
@@ -97,6 +110,7 @@ class DutyCycle:
     sections: tuple                # (Section, ...)
     load_cases: tuple              # (LoadCase, ...)
     provenance: dict = field(default_factory=dict, compare=False)
+    fleet: Fleet | None = None         # optional [fleet] table
 
     @property
     def line_length_m(self) -> float:
@@ -253,6 +267,12 @@ def load_duty(path: str | Path = "example_line") -> DutyCycle:
     tr = t.table("traffic")
     annual = tr.quantity("annual_distance")
     tr.done()
+    fleet = None
+    ft = t.table("fleet")
+    if ft is not None:
+        fleet = Fleet(ft.quantity("cars"), ft.quantity("spring_sets_per_car"), ft.quantity("design_life") / YEAR_S,
+                      ft.quantity("inspection_target_probability"))
+        ft.done()
     sections = tuple(_section(st, name, file.parent) for name, st in _named_tables(t, "sections"))
     cases = []
     for name, lt in _named_tables(t, "load_cases"):
@@ -264,4 +284,4 @@ def load_duty(path: str | Path = "example_line") -> DutyCycle:
                          f"(allowed: shares summing to 1 within {SUM_TOLERANCE:g})")
     t.done()
     return DutyCycle(file.stem, description, str(file), vehicle, annual, sections, tuple(cases),
-                     dict(t.provenance))
+                     dict(t.provenance), fleet)

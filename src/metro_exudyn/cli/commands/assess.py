@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from metro_exudyn.api.settings import DOMAINS, EXECUTORS, SWEEP_DAMPING_MODELS, RideSettings, SweepSettings
 from metro_exudyn.api.study_runs import run_assess_study
-from metro_exudyn.output.assess_files import validity_lines
+from metro_exudyn.output.assess_files import fleet_lines, validity_lines
 
 DEFAULT_SEEDS = 3
 QUICK_DURATION_S = 12.0       # --quick: 10 s analysed per ride (rainflow scatter about -40/+45 % at 16 s)
@@ -66,6 +66,8 @@ def _text(s: dict) -> str:
                      f"{dm['load_case']} ({100 * dm[f'share_{sp}']:.1f} %)")
     lines.append("Validity (guards with value and limit):")
     lines += [f"  {line}" for line in validity_lines(s)]
+    lines.append("Fleet:")
+    lines += [f"  {line}" for line in fleet_lines(s)]
     lines.append("  section            stretch      load     km/h  km/yr    inner dmg/yr  share   outer dmg/yr  share  failed guards")
     for r in s["conditions"]:
         failed = [g for g, v in r["validity"].items() if v["ok"] is False]

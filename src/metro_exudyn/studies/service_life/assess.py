@@ -31,6 +31,7 @@ Dirlik over the frequency model's stress PSD.
    than 1 % of the spring's damage at its critical position, the spring has no valid life (its
    headline median and lower bound are null, ``status: "no valid life"``) and the life of the valid
    conditions alone is reported as such (``valid_only``), the invalid ones named.
+6. Fleet numbers (duty file's [fleet]): :mod:`metro_exudyn.studies.service_life.fleet`.
 """
 from __future__ import annotations
 
@@ -50,6 +51,7 @@ from metro_exudyn.parts.materials import DEFAULT_SN_CURVE
 from metro_exudyn.parts.spring import SPRING_NAMES
 from metro_exudyn.studies.executor import check_executor
 from metro_exudyn.studies.service_life.conditions import condition_cases, condition_key, run_condition
+from metro_exudyn.studies.service_life.fleet import fleet_numbers, life_log10_std
 from metro_exudyn.studies.sweep import CaseStore, SweepSettings
 from metro_exudyn.studies.sweep.case import base_vehicle
 from metro_exudyn.studies.sweep.run import run_pending
@@ -75,6 +77,7 @@ class Assessment:
     failed: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)     # the conditions' shared settings (SweepSettings.spec)
     status: dict = field(default_factory=dict)       # spring -> validity status, invalid share, valid-only life
+    fleet: dict | None = None                        # fleet numbers (fleet.fleet_numbers), None without [fleet]
 
 
 def primary_method(domain: str) -> str:
@@ -270,7 +273,7 @@ def validity_status(per_year: np.ndarray, valid: np.ndarray, positions: list, sp
         out["valid_only"] = {"median": lf["median"], "lower": lf["lower"], "damage_per_year": float(kept[:, k].mean()),
                              "critical_position": {"axle_box": p["axle_box"], "end": p["end"],
                                                    "coils_from_end": p["coils_from_end"]},
-                             "n_conditions": int(np.sum(valid))}
+                             "n_conditions": int(np.sum(valid)), "log10_std": life_log10_std(lf)}
     return out
 
 
@@ -341,7 +344,7 @@ def summarise(duty: DutyCycle, by_condition: dict, rows: dict, sn, ps: float, do
     status = {sp: validity_status(per[method], np.array([c[f"valid_{sp}"] for c in conditions]), positions, sp,
                                   conditions, curves[sp], ps) for sp in SPRING_NAMES}
     return Assessment(duty, domain, seeds, ps, curves[shortest].summary(), conditions, positions, critical, life,
-                      runs, 0.0, status=status)
+                      runs, 0.0, status=status, fleet=fleet_numbers(duty.fleet, life, status))
 
 
 def life_bounds(damage_per_year_per_seed, sn, ps: float, where: str = "") -> dict:
