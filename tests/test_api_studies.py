@@ -121,15 +121,16 @@ def test_assess_frequency_equals_the_command_on_the_same_store(tmp_path):
     cli = _cli("assess", "--domain", "frequency", "--workers", "1", "--out", str(out))
     assert cli["n_computed"] == 0 and cli["n_resumed"] == cli["n_condition_runs"] == run.summary["n_condition_runs"]
     for sp in ("inner", "outer"):
-        assert run.life_years(sp) == pytest.approx(cli["life_years"][sp]["median"], rel=1e-12)
-        assert run.life_years(sp, "lower") < run.life_years(sp)
+        assert run.life_years(sp) is cli["life_years"][sp]["median"] is None      # the corrugation: no valid life
+        assert run.life_years(sp, valid_only=True) == pytest.approx(cli["life_years"][sp]["valid_only"]["median"], rel=1e-12)
+        assert run.summary["life_detail"][sp]["lower"] < run.summary["life_detail"][sp]["median"]
         assert run.critical(sp) == cli["critical_positions"][sp]
     # consistency: Palmgren-Miner, the conditions' damages a year add up to 1 / the life on the S-N curve,
     # which stands for the design P_s, so 1 / the lower bound (frequency domain: no seed term; two sums of
     # the same damage; the shares, damage over that sum, add to 1 by construction)
     for sp in ("inner", "outer"):
         year = sum(c[f"damage_per_year_{sp}"] for c in run.conditions)
-        assert year * run.life_years(sp, "lower") == pytest.approx(1.0, rel=1e-9), sp
+        assert year * run.summary["life_detail"][sp]["lower"] == pytest.approx(1.0, rel=1e-9), sp
     assert {"report.md", "summary.json", "conditions.csv"} <= set(run.files.values())
 
 
