@@ -18,6 +18,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -66,9 +67,10 @@ MUTATIONS = (
 )
 
 
-def run_suite(models: Path, report: Path, pytest_args: list[str]) -> tuple[int, dict[str, list[str]]]:
-    """pytest over the suite with the models copy; (exit code, {case: moved quantities})."""
+def run_suite(models: Path, report: Path, pytest_args: list[str]) -> tuple[int, dict[str, list[str]], float]:
+    """pytest over the suite with the models copy; (exit code, {case: moved quantities}, wall seconds)."""
     report.unlink(missing_ok=True)
+    start = time.perf_counter()
     env = {**os.environ, "METRO_EXUDYN_MODELS": str(models), "METRO_EXUDYN_REGRESSION_REPORT": str(report)}
     p = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(SUITE), *pytest_args],
                        capture_output=True, text=True, env=env, cwd=ROOT)
@@ -79,7 +81,10 @@ def run_suite(models: Path, report: Path, pytest_args: list[str]) -> tuple[int, 
             moved[rec["case"]] = rec["moved"]
     if p.returncode not in (0, 1) or not moved:
         raise SystemExit(f"the regression suite did not run (exit {p.returncode}): {p.stdout[-1500:]}{p.stderr[-1500:]}")
-    return p.returncode, moved
+    failed = [line for line in p.stdout.splitlines() if line.startswith("FAILED")]
+    if p.returncode == 1 and not any(moved.values()):       # failures that are no moved quantity (e.g. a schema)
+        print("\n".join(failed), file=sys.stderr)
+    return p.returncode, moved, time.perf_counter() - start
 
 
 def headline(moved: dict[str, list[str]], per_case: int) -> list[str]:
@@ -101,18 +106,20 @@ def main() -> int:
         report = Path(tmp) / "report.jsonl"
         base = Path(tmp) / "models"
         shutil.copytree(ROOT / "models", base)
-        code, moved = run_suite(base, report, pytest_args)
-        out["unmutated"] = {"passed": code == 0, "cases": len(moved), "moved": headline(moved, args.per_case)}
+        code, moved, wall = run_suite(base, report, pytest_args)
+        out["unmutated"] = {"passed": code == 0, "cases": len(moved), "moved": headline(moved, args.per_case),
+                            "wall_s": round(wall, 1)}
         progress = sys.stderr if args.json else sys.stdout     # --json keeps stdout for the summary
         print(f"unmutated models: {'pass' if code == 0 else 'FAIL'} ({len(moved)} cases)", file=progress, flush=True)
         for m in chosen:
             models = Path(tmp) / m.name
             shutil.copytree(ROOT / "models", models)
             before, after = m.apply(models)
-            code, moved = run_suite(models, report, pytest_args)
+            code, moved, wall = run_suite(models, report, pytest_args)
             counts = {case: len(qs) for case, qs in sorted(moved.items()) if qs}
             rec = {"name": m.name, "file": f"models/{m.file}", "key": f"{m.table}.{m.key}", "from": before, "to": after,
-                   "caught": code == 1 and bool(counts), "cases_moved": counts, "quantities": headline(moved, args.per_case)}
+                   "caught": code == 1 and bool(counts), "cases_moved": counts, "quantities": headline(moved, args.per_case),
+                   "wall_s": round(wall, 1)}
             out["mutations"].append(rec)
             print(f"{m.name}: {'caught' if rec['caught'] else 'NOT CAUGHT'} by {sum(counts.values())} quantities in "
                   f"{len(counts)} cases ({', '.join(f'{c} {n}' for c, n in counts.items())})", file=progress, flush=True)
