@@ -7,29 +7,18 @@ its schema says so; ``test_renamed_key_fails`` shows that this bites.
 """
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import re
 from importlib.resources import files
 
 import pytest
+from cli_json import run_json
 from jsonschema import Draft202012Validator, ValidationError
 
 from metro_exudyn.cli.main import COMMANDS as CLI_COMMANDS
-from metro_exudyn.cli.main import main
 from metro_exudyn.output.schemas import COMMANDS, load_schema, validate_summary, validator
 
 SCHEMA_DIR = files("metro_exudyn.output.schemas")
-
-
-def run_json(*argv: str) -> dict:
-    """``metro-exudyn ARGV --json`` in this process: the parsed summary (exit code 0 asserted)."""
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        code = main([*argv, "--json"])
-    assert code == 0, argv
-    return json.loads(out.getvalue())
 
 
 @pytest.fixture(scope="module")

@@ -7,6 +7,7 @@ import warnings
 from types import SimpleNamespace
 
 import pytest
+from cli_json import run_json
 
 from metro_exudyn.model.config import ModelError, ModelWarning
 from metro_exudyn.solvers.ride import RideSettings
@@ -181,18 +182,6 @@ def _exit_2_with_one_line(capsys, argv: list[str]) -> str:
     return err.strip()
 
 
-def _run_json(argv: list[str]) -> dict:
-    import contextlib
-    import io
-    import json
-
-    from metro_exudyn.cli.main import main
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        assert main([*argv, "--json"]) == 0
-    return json.loads(out.getvalue())
-
-
 def test_helix_ride_with_chain_runs_the_chain_on_the_helix_rides_models(monkeypatch):
     """--set reaches the comparison chain ride: both rides get the same overridden vehicle and track
     objects (before, the chain ride loaded --vehicle and --track afresh, without the overrides)."""
@@ -206,8 +195,8 @@ def test_helix_ride_with_chain_runs_the_chain_on_the_helix_rides_models(monkeypa
     monkeypatch.setattr(ride_command, "simulate_ride", fake_ride)
     monkeypatch.setattr(ride_helix, "helix_ride_output",
                         lambda res, out, force, chain=None, overrides=None: ({"overrides": overrides}, ""))
-    summary = _run_json(["ride", "--spring-model", "helix", "--with-chain", "--duration", "4", "--no-progress",
-                         "--set", "vehicle.wheelset.mass=800", "--set", "track.fastener.stiffness=40e6"])
+    summary = run_json("ride", "--spring-model", "helix", "--with-chain", "--duration", "4", "--no-progress",
+                         "--set", "vehicle.wheelset.mass=800", "--set", "track.fastener.stiffness=40e6")
     (helix_track, helix_vehicle, helix), (chain_track, chain_vehicle, chain) = calls
     assert (helix, chain) == ("helix", "chain")
     assert helix_vehicle.wheelset_mass == 800.0 and helix_track.fastener.stiffness == 40e6
@@ -222,8 +211,8 @@ def test_helix_ride_with_chain_and_set_matches_the_chain_ride_with_the_same_set(
     load on the springs), and the helix record lists the override."""
     from metro_exudyn.output.schemas import validate_summary
     changed = ["--duration", "4", "--no-progress", "--set", "vehicle.car_body.mass=14000"]
-    both = _run_json(["ride", "--spring-model", "helix", "--with-chain", *changed])
-    chain = _run_json(["ride", *changed])
+    both = run_json("ride", "--spring-model", "helix", "--with-chain", *changed)
+    chain = run_json("ride", *changed)
     validate_summary("ride", both)
     assert both["inputs"]["overrides"] == {"vehicle.car_body.mass": 14000.0}
     assert both["inputs"]["model"]["vehicle"]["car_body_mass"] == 14000.0
@@ -255,24 +244,24 @@ def test_explicit_seed_on_a_measured_profile_warns_and_no_seed_is_recorded(tmp_p
     """A measured profile has no realisation: --seed 3 warns that it is unused, and the record's
     seed is null (it said 1, the default, as if a seed had realised the roughness)."""
     profile = str(_profile_csv(tmp_path / "profile.csv"))
-    given = _run_json(["ride", "--duration", "4", "--no-progress", "--roughness", profile, "--seed", "3"])
+    given = run_json("ride", "--duration", "4", "--no-progress", "--roughness", profile, "--seed", "3")
     unused = [w for w in given["warnings"] if w.startswith("--seed 3: not used")]
     assert unused == [f"--seed 3: not used (--roughness {profile} is a measured profile, not a spectrum to realise)"]
     assert given["inputs"]["seed"] is None and given["inputs"]["model"]["roughness_kind"] == "measured profile"
-    default = _run_json(["ride", "--duration", "4", "--no-progress", "--roughness", profile])
+    default = run_json("ride", "--duration", "4", "--no-progress", "--roughness", profile)
     assert not [w for w in default["warnings"] if "--seed" in w] and default["inputs"]["seed"] is None
 
 
 def test_fatigue_with_an_explicit_seed_on_a_measured_profile_warns(tmp_path):
     """fatigue runs its own ride: the same unused --seed as ride's, said the same way."""
     profile = str(_profile_csv(tmp_path / "profile.csv"))
-    summary = _run_json(["fatigue", "--duration", "4", "--roughness", profile, "--seed", "3", "--scatter-records", "0"])
+    summary = run_json("fatigue", "--duration", "4", "--roughness", profile, "--seed", "3", "--scatter-records", "0")
     assert f"--seed 3: not used (--roughness {profile} is a measured profile, not a spectrum to realise)" in summary["warnings"]
     assert summary["inputs"]["model"]["ride"]["seed"] is None       # the ride's own record
 
 
 def test_seed_on_a_spectrum_is_used_and_recorded():
-    realised = _run_json(["ride", "--duration", "4", "--no-progress", "--seed", "3"])
+    realised = run_json("ride", "--duration", "4", "--no-progress", "--seed", "3")
     assert realised["inputs"]["seed"] == 3 and realised["inputs"]["model"]["settings"]["seed"] == 3
     assert not [w for w in realised["warnings"] if "--seed" in w]
 
@@ -315,10 +304,10 @@ def test_sweep_fixed_value_that_is_also_an_axis_is_refused(capsys, argv, message
 
 
 def test_sweep_fixed_values_still_reach_the_cases():
-    summary = _run_json(["sweep", "--param", "vehicle.wheelset.mass=700,800", "--speed", "60", "--track", "booted",
-                         "--domain", "frequency", "--workers", "1", "--no-progress"])
+    summary = run_json("sweep", "--param", "vehicle.wheelset.mass=700,800", "--speed", "60", "--track", "booted",
+                         "--domain", "frequency", "--workers", "1", "--no-progress")
     assert {(r["speed_km_per_h"], r["track"]) for r in summary["rows"]} == {(60.0, "booted")}
-    default = _run_json(["sweep", "--param", "speed=60", "--domain", "frequency", "--workers", "1", "--no-progress"])
+    default = run_json("sweep", "--param", "speed=60", "--domain", "frequency", "--workers", "1", "--no-progress")
     assert default["rows"][0]["track"] == "slab60" and "track" in default["grid"]["settings"]
 
 

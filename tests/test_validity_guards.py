@@ -2,16 +2,13 @@
 does not, the 1 % rule, and the assess output (frequency domain fast, time domain slow)."""
 from __future__ import annotations
 
-import contextlib
-import io
-import json
 import math
 
 import numpy as np
 import pytest
+from cli_json import run_json
 
 from metro_exudyn.analysis import trust
-from metro_exudyn.cli.main import main
 from metro_exudyn.parts.materials import load_sn_curve, survival_life_factor
 from metro_exudyn.parts.spring import (
     bergstraesser_factor,
@@ -27,14 +24,6 @@ from metro_exudyn.studies.service_life.assess import condition_validity, validit
 
 SPRINGS = load_spring_set()
 SN = load_sn_curve()
-
-
-def run_json(*argv: str) -> dict:
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        code = main([*argv, "--json"])
-    assert code == 0, argv
-    return json.loads(out.getvalue())
 
 
 def uniform_forces(spring, force_N: float, n_t: int = 5) -> np.ndarray:
