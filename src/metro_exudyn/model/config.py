@@ -114,9 +114,6 @@ def _syntax_error_where(text: str, message: str) -> str:
     return f"{table + '.' if table and key else table}{key}: " if (table or key) else ""
 
 
-_fmt_range = format_range
-
-
 @dataclass
 class Table:
     """One TOML table being read; remembers which keys were used and their provenance."""
@@ -182,7 +179,7 @@ class Table:
         k = self._declared(key, "quantity")
         unit, gt, ge, lt, le, integer = k.unit, k.gt, k.ge, k.lt, k.le, k.type == "integer"
         default = ... if k.default is REQUIRED else k.default
-        rng = _fmt_range(gt, ge, lt, le)
+        rng = format_range(gt, ge, lt, le)
         raw = self._get(key, default, f"{{ value = ..., unit = \"{unit}\", provenance = \"...\" }} with value {rng}")
         if raw is default and default is not ...:
             return default
@@ -269,7 +266,7 @@ class Table:
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals)):
             raise self.fail(key, f"values must be a list of at least {min_len} numbers (allowed: {k.allowed_text()})")
         out = tuple(float(v) for v in vals)
-        rng = _fmt_range(gt, ge, lt, le)
+        rng = format_range(gt, ge, lt, le)
         for v in out:
             if not k.contains(v):
                 raise self.fail(key, f"value {v:g} out of range (allowed: {rng})")
