@@ -28,3 +28,19 @@ def test_an_invalid_condition_with_infinite_damage_leaves_no_valid_life():
     out = validity_status(per, np.array([True, False]), positions, "inner", conditions, sn, 0.975)
     assert out["status"] == "no valid life" and out["invalid_share"] == 1.0
     assert out["valid_only"]["damage_per_year"] == pytest.approx(1e-6)
+
+
+def test_an_infinite_damage_survives_the_condition_store():
+    """The store is JSON (no infinity): an infinite damage is written as null and must read back as
+    inf, not NaN (which made the example line's summary fail once a stopped ride's cycle passed the
+    diagram's cap)."""
+    import json
+
+    from metro_exudyn.model.record import to_jsonable
+    from metro_exudyn.studies.service_life.assess import _damage_per_km, _mean_damage_per_km
+    row = {"positions": [{"axle_box": 1, "spring": "inner", "end": "top", "damage_per_km_rainflow": math.inf},
+                         {"axle_box": 1, "spring": "inner", "end": "bottom", "damage_per_km_rainflow": 2e-9}]}
+    stored = json.loads(json.dumps(to_jsonable(row)))
+    assert stored["positions"][0]["damage_per_km_rainflow"] is None
+    assert list(_damage_per_km(stored, "rainflow")) == [math.inf, 2e-9]
+    assert _mean_damage_per_km([stored, row], (1, "inner", "top"), "rainflow") == math.inf

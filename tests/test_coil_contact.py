@@ -121,12 +121,17 @@ def test_default_ride_has_no_coil_contact():
 
 @pytest.mark.slow
 def test_corrugation_under_crush_load_reports_coil_contact():
-    """Measured (3 s, seed 1): without the stops the outer spring's segments exceed block 40 % of the
-    analysed second, the inner's 1.4 %; integrated again with them: 11.7 % and 0.40 %."""
+    """4 s, seed 1 (2 s analysed): the ride in which the stopped run at rho_inf 0.9 went 192-268 % of
+    the block force past block (and was not kept); at BLOCK_STOP_SPECTRAL_RADIUS it is kept, a few per
+    cent past block, and Exudyn's rejected steps leave every record on the record grid."""
+    from metro_exudyn.solvers.ride import BLOCK_STOP_SPECTRAL_RADIUS
     v = dataclasses.replace(load_vehicle("metro_b"), car_body_mass=CRUSH_CAR_BODY_KG)
-    res, s = _ride("corrugation", 3.0, v)
+    res, s = _ride("corrugation", 4.0, v)
     cc = s["coil_contact"]
+    assert "stopped_run_failed" not in cc, cc.get("stopped_run_failed")
     assert cc["simulated"] is True and cc["penalty_stiffness_ratio"] == BLOCK_STOP_STIFFNESS_RATIO
+    assert cc["spectral_radius"] == BLOCK_STOP_SPECTRAL_RADIUS
+    assert np.all(np.isfinite(res.contact_force)) and np.allclose(np.diff(res.t), 1.0 / res.fs)
     assert res.info["block_stop"]["first_run_without_stops"]["springs_reaching_block"]
     from metro_exudyn.solvers.ride import STOP_OVERSHOOT_LIMIT, stop_overshoot
     assert stop_overshoot(res) < STOP_OVERSHOOT_LIMIT

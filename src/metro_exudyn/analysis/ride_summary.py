@@ -134,6 +134,7 @@ def coil_contact_record(res) -> dict:
     if rec is None:
         return None
     out = {"simulated": bool(rec["simulated"]), "penalty_stiffness_ratio": rec["penalty_stiffness_ratio"],
+           **({"spectral_radius": rec["spectral_radius"]} if "spectral_radius" in rec else {}),
            **({"stopped_run_failed": rec["stopped_run_failed"]} if "stopped_run_failed" in rec else {})}
     n_t = rec["n_samples"] if "closed_samples" in rec else len(res.t)    # streamed: counts of closed samples
     for name in SPRING_NAMES:

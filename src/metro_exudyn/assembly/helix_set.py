@@ -44,7 +44,14 @@ from exudyn.itemInterface import (
 from exudyn.utilities import CreateSymbolicUserFunction
 
 from metro_exudyn.assembly.helix_reduced import ReducedHelix, craig_bampton
-from metro_exudyn.assembly.spring_chain import STOP_DAMPING_RATIO, add_mass_1d, seat_height, viscous_damping
+from metro_exudyn.assembly.spring_chain import (
+    STOP_DAMPING_RATIO,
+    add_mass_1d,
+    seat_height,
+    stop_force,
+    stop_law,
+    viscous_damping,
+)
 from metro_exudyn.parts.helix import build_helix, coil_gaps
 from metro_exudyn.parts.helix_beam import BeamModel, assemble, element_transform
 from metro_exudyn.parts.spring import SPRING_NAMES, SpringSet, pad_stiffness, preload_share
@@ -60,7 +67,6 @@ esym = exu.symbolic
 # 685 / 758 MPa, largest pair force inner 10.4 / 18.6 kN, outer 19.5 / 48.5 kN, outer pairs pressing
 # 53 / 35 % of the time; CPU 92 / 158 s (linear helix: 1.7 s).
 COIL_CONTACT_STIFFNESS_RATIO = 100.0
-CONTACT_DAMPING_RAMP_M = 2e-5   # numerical: penetration over which the contact's damping comes in (_contact_law)
 
 
 @dataclass
@@ -102,8 +108,7 @@ class HelixContacts:
         """Contact force of every pair [N] (the penalty law Exudyn integrates), >= 0."""
         z = -self.gaps(q)
         v = q_t[..., self.coordinates[:, 1]] - q_t[..., self.coordinates[:, 0]]
-        ramp = np.minimum(z / CONTACT_DAMPING_RAMP_M, 1.0)
-        return np.where(z > 0.0, np.maximum(self.stiffness * z + self.damping * ramp * v, 0.0), 0.0)
+        return stop_force(z, v, self.stiffness, self.damping)
 
 
 @dataclass
@@ -250,13 +255,9 @@ def _pair_contacts(model: BeamModel, red: ReducedHelix, pairs, gap0_rows: np.nda
 
 
 def _contact_law(mbs, t, itemIndex, u, v, k, d, offset):
-    """Penetration z = u - offset (u = q_lower - q_upper, offset the static gap) and its rate v:
-    max(k z + d min(z / z_d, 1) v, 0) while z > 0, else 0, branch-free: the dashpot never pulls
-    the coils apart, and it comes in over the first ``CONTACT_DAMPING_RAMP_M`` of penetration so
-    that the force is continuous where the coils meet (a jump d v there costs Newton 3 x the
-    iterations)."""
-    z = u - offset
-    return esym.max(k * z + d * esym.min(z * (1.0 / CONTACT_DAMPING_RAMP_M), 1) * v, 0) * 0.5 * (1 + esym.sign(z))
+    """Penetration z = u - offset (u = q_lower - q_upper, offset the static gap) and its rate v: the
+    chains' block-stop law (spring_chain.stop_law: damping ramped in, never pulling apart)."""
+    return stop_law(u - offset, v, k, d)
 
 
 def _add_contact_items(mbs, contacts: HelixContacts, modal_node: int) -> None:

@@ -28,7 +28,8 @@ above and an arm point below, given as Exudyn *position* markers:
   extra load by contact, not through the wire.  Its stiffness is ``BLOCK_STOP_STIFFNESS_RATIO``
   times the segment's, its damping while closed ``STOP_DAMPING_RATIO`` (see there); a
   ``CoordinateSpringDamper`` / ``CartesianSpringDamper`` with a compiled symbolic force
-  ``max(k (x - s) + c x', 0)`` for x > s (branch-free, no Python in the step).  Its offset
+  ``max(k (x - s) + c min((x - s) / z_d, 1) x', 0)`` for x > s (the damping ramped in over
+  ``CONTACT_DAMPING_RAMP_M``: the force is continuous at touch; branch-free, no Python in the step).  Its offset
   is set from the settled segment's own (``arm_block_stops``, called by ``settle_preload``), so
   the stop closes at the segment's free-length compression n_e g whatever the preload is.
 
@@ -78,6 +79,7 @@ _STOP_OPEN = 1e3   # offset [m] of a stop that is not armed yet: never reached
 # of restitution e = exp(-pi zeta / sqrt(1 - zeta^2)) = 0.7, steel on steel at low impact speed
 # (Goldsmith, Impact, 1960); 0 gives the undamped penalty (docs/spring.md#coils-that-clash-the-chains-block-stop)
 STOP_DAMPING_RATIO = 0.11
+CONTACT_DAMPING_RAMP_M = 2e-5   # numerical: overlap over which a closed stop's damping comes in (stop_law)
 
 
 @dataclass
@@ -142,10 +144,20 @@ def _link(mbs, m0: int, m1: int, dy: float, k: float, c: float) -> int:
                                                damping=[0.0, c, 0.0], offset=[0.0, dy, 0.0]))
 
 
-def _stop_law(z, v, k, d):
-    """Stop force at overlap z (> 0: closed) and closing speed v: max(k z + d v, 0) while closed, else 0
-    (the dashpot never pulls the coils apart: Hunt-Crossley-like clipping), branch-free."""
-    return esym.max(k * z + d * v, 0) * 0.5 * (1 + esym.sign(z))
+def stop_law(z, v, k, d):
+    """Stop force at overlap z (> 0: closed) and closing speed v, as a compiled symbolic expression:
+    max(k z + d min(z / z_d, 1) v, 0) while closed, else 0, branch-free.  The dashpot never pulls the
+    coils apart (Hunt-Crossley-like clipping) and comes in over the first ``CONTACT_DAMPING_RAMP_M``
+    of overlap, so that the force is continuous where the coils meet: a jump d v there made Newton
+    fail at clashes (the chain's stopped runs: Exudyn then halved the step) and cost the helix's
+    contacts 3 x the iterations."""
+    return esym.max(k * z + d * esym.min(z * (1.0 / CONTACT_DAMPING_RAMP_M), 1) * v, 0) * 0.5 * (1 + esym.sign(z))
+
+
+def stop_force(z, v, k, d) -> np.ndarray:
+    """:func:`stop_law` on arrays (the force Exudyn integrates, recovered from the records) [N]."""
+    ramp = np.minimum(z / CONTACT_DAMPING_RAMP_M, 1.0)
+    return np.where(z > 0.0, np.maximum(k * z + d * ramp * v, 0.0), 0.0)
 
 
 def _coordinate_stop(mbs, upper: int, lower: int, k: float, c: float = 0.0):
@@ -153,7 +165,7 @@ def _coordinate_stop(mbs, upper: int, lower: int, k: float, c: float = 0.0):
     max(k (u - s) + c u', 0) while u > s, u = q_lower - q_upper (compression) and s its offset (not
     armed: never reached)."""
     def f(mbs, t, itemIndex, u, v, k, d, offset):
-        return _stop_law(u - offset, v, k, d)
+        return stop_law(u - offset, v, k, d)
     o = mbs.AddObject(CoordinateSpringDamper(markerNumbers=[upper, lower], stiffness=k, damping=c,
                                              offset=_STOP_OPEN, springForceUserFunction=f))
     sym = CreateSymbolicUserFunction(mbs, f, "springForceUserFunction", o)
@@ -166,7 +178,7 @@ def _cartesian_stop(mbs, upper: int, lower: int, k: float, c: float = 0.0):
     function u = p_lower - p_upper - offset, which grows as the link shortens; with the offset at
     the y distance where the stop closes the force is k max(u_y, 0) (the linear link's sign)."""
     def f(mbs, t, itemIndex, u, v, k, d, offset):
-        return esym.Vector([0, _stop_law(u[1], v[1], k[1], d[1]), 0])
+        return esym.Vector([0, stop_law(u[1], v[1], k[1], d[1]), 0])
     o = mbs.AddObject(CartesianSpringDamper(markerNumbers=[upper, lower], stiffness=[0.0, k, 0.0],
                                             damping=[0.0, c, 0.0], offset=[0.0, _STOP_OPEN, 0.0],
                                             springForceUserFunction=f))

@@ -32,6 +32,7 @@ from metro_exudyn.parts.contact import hertz_force, linear_stiffness, static_com
 from metro_exudyn.parts.vehicle import Vehicle
 from metro_exudyn.solvers.ride_handles import RideHandles
 from metro_exudyn.solvers.ride_records import RecordStore, StepRoughness, StreamedRide, store_attrs, temporary_store_dir
+from metro_exudyn.solvers.step_clock import StepClock
 from metro_exudyn.solvers.vehicle_response import segment_maps, static_loads
 
 esym = exu.symbolic
@@ -187,11 +188,17 @@ def _divergence_message(k: int, settings: RideSettings, r_steps, detail: str) ->
 
 BLOCK_STOPS = ("auto", "always", "never")
 # a stopped run whose segments go further past block than this fraction of the block force is not
-# kept (docs/spring.md#coils-that-clash-the-chains-block-stop: a 62 s corrugation ride under crush load went 164 % past, with a
-# 3.7 MN contact spike and 18 GPa at a gauge; the 3 s rides stay below 2 %)
+# kept (docs/spring.md#coils-that-clash-the-chains-block-stop: at rho_inf 0.9 a 62 s corrugation ride under crush load went
+# 164 % past, with a 3.7 MN contact spike and 18 GPa at a gauge; at BLOCK_STOP_SPECTRAL_RADIUS 3.3 %)
 STOP_OVERSHOOT_LIMIT = 0.1
 BLOCK_STOP_NEWTON_TOLERANCE = 1e-5   # Newton relative tolerance of a ride with the block stops
                                      # (docs/spring.md#coils-that-clash-the-chains-block-stop: the default 2e-3 diverges at the first clash)
+# generalised-alpha rho_inf of a ride with the block stops: a chain mass on a closed stop rings at
+# 1-3 kHz (omega dt ~ 1-3, unresolved by the step), and at 0.9 that mode, pumped by the stops'
+# opening and closing, grew into impacts 190-270 % of the block force past block within 4 s of the
+# corrugation ride under crush load; 0.6 damps it (< 3 % over 62 s) and moves the AAR5 ride's
+# segment and contact forces by < 0.03 % (docs/spring.md#coils-that-clash-the-chains-block-stop)
+BLOCK_STOP_SPECTRAL_RADIUS = 0.6
 
 
 RECORDS = ("memory", "stream")   # stream: records to disk in chunks (solvers/ride_records.py)
@@ -322,6 +329,8 @@ def _run_once(vehicle: Vehicle, track_model, profile: Callable, settings: RideSe
         Q = np.empty((n_rec, len(h.record_index)))
         Qd = np.empty_like(Q)
     state = {"k": 0}
+    clock = StepClock(settings.dt, every, n_rec, n_steps)
+    start = [None, None]   # an off-grid step's start state: recorded coordinates, velocities
     report_every = max(1, n_steps // 100)
 
     # the pre-step runs once per step (~15 % of the integration's CPU time at one Newton iteration
@@ -330,27 +339,42 @@ def _run_once(vehicle: Vehicle, track_model, profile: Callable, settings: RideSe
     get_q, get_q_t = mbs.systemData.GetODE2Coordinates, mbs.systemData.GetODE2Coordinates_t
     set_variable = esym.variables.Set
     record_index = h.record_index
-    inv_dt = 1.0 / settings.dt
+
+    def put(k_rec, q, q_t):
+        if records == "stream":
+            store.write(k_rec, q, q_t)
+            return
+        Q[k_rec] = q
+        Qd[k_rec] = q_t
 
     def record(k_rec):
-        if records == "stream":
-            store.write(k_rec, get_q()[record_index], get_q_t()[record_index])
-            return
-        Q[k_rec] = get_q()[record_index]
-        Qd[k_rec] = get_q_t()[record_index]
+        put(k_rec, get_q()[record_index], get_q_t()[record_index])
 
-    def pre_step(mbs_, t):
-        # t is the end of the coming step; the stored state is that of the previous step end
-        k = int(t * inv_dt + 0.5)
-        k_prev = k - 1
-        if k_prev >= 0 and k_prev % every == 0 and k_prev // every < n_rec:
-            record(k_prev // every)
-        k = min(k, n_steps)
+    def rows_at(k):
         if not r_block[0] <= k < r_block[1]:
             r_block[2] = r_steps.load(k)
             r_block[0], r_block[1] = r_steps.lo, r_steps.hi
-        for nm, r in zip(names, r_block[2][k - r_block[0]]):
-            set_variable(nm, r)
+        return r_block[2][k - r_block[0]]
+
+    def pre_step(mbs_, t):
+        # t is the end of the coming step; the stored state is that of the last accepted step end.
+        # Exudyn may reject and shrink steps (adaptiveStep: the stopped runs' clashes), off the dt
+        # grid: StepClock says what to record and where the roughness lies (solvers/step_clock.py)
+        rec, keep_start, k, w = clock.step(t)
+        if rec is not None:
+            if rec[1] is None:
+                record(rec[0])
+            else:                              # a record time inside an off-grid step
+                q, q_t = get_q()[record_index], get_q_t()[record_index]
+                put(rec[0], start[0] + rec[1] * (q - start[0]), start[1] + rec[1] * (q_t - start[1]))
+        if keep_start:
+            start[0], start[1] = get_q()[record_index], get_q_t()[record_index]
+        if w == 0.0:
+            for nm, r in zip(names, rows_at(k)):
+                set_variable(nm, r)
+        else:                                  # between steps k and k + 1
+            for nm, r0, r1 in zip(names, rows_at(k), rows_at(min(k + 1, n_steps))):
+                set_variable(nm, r0 + w * (r1 - r0))
         if progress is not None and k % report_every == 0:
             progress(t / settings.duration)
         if moving:
@@ -377,6 +401,9 @@ def _run_once(vehicle: Vehicle, track_model, profile: Callable, settings: RideSe
         ss.timeIntegration.newton.relativeTolerance = min(settings.newton_relative_tolerance,
                                                           BLOCK_STOP_NEWTON_TOLERANCE)
     ss.timeIntegration.generalizedAlpha.spectralRadius = settings.spectral_radius
+    if block_stop is True:   # the chains' stops (the helix's contacts pass their spec here)
+        ss.timeIntegration.generalizedAlpha.spectralRadius = min(settings.spectral_radius,
+                                                                 BLOCK_STOP_SPECTRAL_RADIUS)
     # moving: massless coupling rows make M singular; the static start has zero accelerations
     ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = not moving
     t_wall, t_cpu = time.perf_counter(), time.process_time()
@@ -467,6 +494,8 @@ def _postprocess(vehicle, track_model, profile, settings, h: RideHandles, mbs, Q
     # total force = static connector force + linear map of the motion about the static state
     seg = {k: seg_static[k][None, :] + maps.forces(k, dQ, Qd[k0:]) for k in maps.rows}
     stops = _block_stop_forces(h.items, maps, seg_static, dQ, Qd[k0:])
+    if stops["record"]["simulated"]:
+        stops["record"]["spectral_radius"] = min(settings.spectral_radius, BLOCK_STOP_SPECTRAL_RADIUS)
     t = t_rec[k0:]
     r = _wheel_roughness(profile, vehicle, settings, t)
     wheel_idx = column[h.items.wheel_coordinate_indices(mbs)]
@@ -516,8 +545,9 @@ def _block_stop_forces(items, maps, seg_static: dict, dQ: np.ndarray, dQd: np.nd
     block travel s_e = n_e g: the smallest margin k_e (s_e - x_e) over the record [N] (the same for
     every segment at the spring's block force k n g; negative: closed), the samples with a segment
     at block, and, where the stops
-    were in the integration, their force max(k_c (x_e - s_e) + c_c x_e', 0) while closed (their own
-    law, from the recorded coordinates and velocities)."""
+    were in the integration, their force while closed (their own law, spring_chain.stop_law, from the
+    recorded coordinates and velocities)."""
+    from metro_exudyn.assembly.spring_chain import stop_force
     from metro_exudyn.parts.spring import chain_layout, gap_per_active_coil
     simulated = any(getattr(s, "stop_objects", None) for s in items.spring_sets)
     margins, forces, closed = {}, {}, {}
@@ -539,7 +569,7 @@ def _block_stop_forces(items, maps, seg_static: dict, dQ: np.ndarray, dQd: np.nd
             kc, cc = ssi.stop_stiffness[name], ssi.stop_damping[name]
             ratio = float(kc[0] / k[0])
             rate = dQd @ maps.rows[key].T
-            forces[key] = np.where(over > 0.0, np.maximum(kc[None, :] * over + cc[None, :] * rate, 0.0), 0.0)
+            forces[key] = stop_force(over, rate, kc[None, :], cc[None, :])
     if simulated and ratio is None:
         s0 = next(s for s in items.spring_sets if getattr(s, "stop_objects", None))
         n0 = next(iter(s0.stop_stiffness))

@@ -216,8 +216,15 @@ def assess(duty: DutyCycle, out: Path, *, domain: str = "time", seeds: int = 3, 
     return result
 
 
+def stored_damage(value) -> float:
+    """A damage read back from a stored condition row: JSON has no infinity, so a damage that was
+    infinite (a cycle beyond what the curve permits at its mean: fails at once) was stored as null;
+    read as inf, not as NaN (np.array([None], float)), which no Miner sum or share can carry."""
+    return math.inf if value is None else float(value)
+
+
 def _damage_per_km(row: dict, method: str) -> np.ndarray:
-    return np.array([p[f"damage_per_km_{method}"] for p in row["positions"]], dtype=float)
+    return np.array([stored_damage(p[f"damage_per_km_{method}"]) for p in row["positions"]], dtype=float)
 
 
 def _twin_key(row: dict) -> tuple:
@@ -250,7 +257,7 @@ LINEAR_RANGE_GUARDS = ("deflection", "solid_stress", "torsional_yield")
 
 
 def _mean_damage_per_km(rows: list, where: tuple, method: str) -> float:
-    return float(np.mean([next(p[f"damage_per_km_{method}"] for p in r["positions"]
+    return float(np.mean([next(stored_damage(p[f"damage_per_km_{method}"]) for p in r["positions"]
                                if (p["axle_box"], p["spring"], p["end"]) == where) for r in rows]))
 
 
@@ -349,12 +356,30 @@ def condition_validity(rows: list, spring_set, sn, domain: str, twins: dict | No
             merged = {k: max(e[k] for e in ex) for k in ("deflection_max_m", "corrected_peak_Pa", "uncorrected_peak_Pa")}
             merged["coil_contact_fraction"] = None if None in fractions else float(np.mean(fractions))
         v.update(trust.spring_guards(spring_set.spring(sp), merged, sn))
+        note = _coil_contact_note(rows, [e["coil_contact_fraction"] if e else None for e in ex])
+        if note:
+            v[f"coil_contact_{sp}"]["note"] = note
     if rows[0].get("guards_spring_model"):       # a helix condition: its guards are the chain's (conditions.py)
         for k, g in v.items():
             if k.endswith(("_inner", "_outer")) or k == "wheel_contact":
                 g["note"] = f"{g['note']}; " if g.get("note") else ""
                 g["note"] += f"from the {rows[0]['guards_spring_model']}"
     return v
+
+
+def _coil_contact_note(rows: list, fractions: list) -> str | None:
+    """How a time-domain condition's closing coils were found, where they closed: simulated (the
+    chains' block stops in the ride: a spring going solid) or detected only (the ride with the stops
+    failed, its reason); None where no coil closed or the rows predate the record."""
+    closed = [r for r, f in zip(rows, fractions) if f]
+    if not closed or any("coil_contact_simulated" not in r for r in closed):
+        return None
+    failed = [r for r in closed if not r["coil_contact_simulated"]]
+    note = f"simulated with the block stops in {len(closed) - len(failed)} of {len(closed)} run(s) where coils close"
+    if failed:
+        note += ("; detected only (linear chain) in seed(s) " + ", ".join(str(r["seed"]) for r in failed)
+                 + f": {failed[0].get('stopped_run_failed')}")
+    return note
 
 
 def condition_label(row: dict) -> str:

@@ -187,7 +187,10 @@ def _time_positions(case: Case, vehicle, track, sn) -> tuple[list[dict], dict]:
                           for sp in SPRING_NAMES},
              "static_contact_force_kN": float(np.mean(res.static_contact_force)) / 1e3,
              "analysed_s": float(len(res.t) / res.fs), "integration_wall_time_s": res.wall_time_s,
-             "wire_damage": chain_ride_wire_damage(res, sn, residue=RESIDUE)}   # every chain segment: the critical position
+             "wire_damage": chain_ride_wire_damage(res, sn, residue=RESIDUE),   # every chain segment: the critical position
+             # coils that clash: simulated (the block stops in the ride) or detected only (its stopped run failed)
+             "coil_contact_simulated": bool(res.info["block_stop"]["simulated"]),
+             "stopped_run_failed": res.info["block_stop"].get("stopped_run_failed")}
     return out, extra
 
 
