@@ -31,11 +31,6 @@ class StepClock:
         # the final state is recorded after the integration when it lies on the record grid
         self._n_pre = self.n_records - (1 if self.n_steps % self.every == 0 else 0)
 
-    def _on_grid(self, t: float) -> tuple[int, bool]:
-        x = t * self.inv_dt
-        k = int(x + 0.5)
-        return k, abs(x - k) < GRID_TOLERANCE
-
     def step(self, t: float):
         """Pre-step of the step ending at ``t`` [s].  Returns ``(record, keep_start, k, w)``:
         ``record`` None, ``(j, None)`` (record j is the current state) or ``(j, w)`` (record j is
@@ -46,7 +41,9 @@ class StepClock:
             self.state_time = self._attempted      # the last attempt was accepted
         self._attempted = t
         record = None
-        k_state, state_on_grid = self._on_grid(self.state_time)
+        x = self.state_time * self.inv_dt          # inline, not a helper: this runs once per step
+        k_state = int(x + 0.5)
+        state_on_grid = -GRID_TOLERANCE < x - k_state < GRID_TOLERANCE
         if state_on_grid:
             if k_state % self.every == 0:
                 record = (k_state // self.every, None)
@@ -61,10 +58,11 @@ class StepClock:
             else:                                   # a retried step's state, or the final one
                 record = None
         x = min(t * self.inv_dt, self.n_steps)
-        k, end_on_grid = self._on_grid(x * self.dt)
+        k = int(x + 0.5)
+        end_on_grid = -GRID_TOLERANCE < x - k < GRID_TOLERANCE
         keep_start = not (end_on_grid and state_on_grid)
         self.start_time = self.state_time if keep_start else None
         if end_on_grid:
-            return record, keep_start, min(k, self.n_steps), 0.0
+            return record, keep_start, k, 0.0
         k0 = int(x)
         return record, keep_start, k0, x - k0
