@@ -43,7 +43,10 @@ SKIPPED_SUFFIXES = ("_wall_s", "_wall_time_s", "_seconds_per_wall_second", "_fil
 
 # ---------------------------------------------------------------------------------------------------------
 # The cases: one command line each, as a user types it (--json is added).  ``{ride_dir}`` is the
-# directory the ``ride`` case writes, so the fatigue golden reads the same 62 s ride.
+# directory the ``ride`` case writes, so the fatigue golden reads the same 62 s ride; ``{work_dir}``
+# holds what the other cases write.  Not inside ``{ride_dir}``: the cases run two at a time in the
+# order of a set (its string hashes change from run to run), and the ride's --force replaces its
+# directory, which once removed the remedies case's files while it ran (a fresh CI run failed so).
 
 @dataclass(frozen=True)
 class Case:
@@ -71,18 +74,20 @@ CASES = (
     Case("measured", ("measured", "examples/measured/run.mf4", "--map", "examples/measured/map.toml", "--simulate"),
          "the example campaign against the frequency model, segment by segment"),
     Case("identify", ("identify", "examples/measured/run.mf4", "--map", "examples/measured/map.toml",
-                      "--out", "{ride_dir}/identify"), "the example campaign's wheelset mass and inner coil diameter fitted"),
-    Case("design_quick", ("design", "--quick", "--out", "{ride_dir}/design"), "spring redesign search, quick"),
+                      "--out", "{work_dir}/identify"), "the example campaign's wheelset mass and inner coil diameter fitted"),
+    Case("design_quick", ("design", "--quick", "--out", "{work_dir}/design"), "spring redesign search, quick"),
     Case("remedies", ("remedies", "--spring", "models/springs/primary_set.toml", "--samples", "2",
-                      "--out", "{ride_dir}/remedies"),
+                      "--out", "{work_dir}/remedies"),
          "the remedies table on the example line (today's drawing as the redesign row, 2 samples) and both limits"),
 )
 CASE = {c.name: c for c in CASES}
 
 
 def run_case(case: Case, ride_dir: Path, env: dict | None = None) -> dict:
-    """The case's ``--json`` summary, from a fresh process as a user runs it."""
-    argv = [a.replace("{ride_dir}", str(ride_dir)) for a in case.argv]
+    """The case's ``--json`` summary, from a fresh process as a user runs it (``{work_dir}``: beside
+    ``ride_dir``, never inside it)."""
+    work_dir = Path(ride_dir).parent / f"{Path(ride_dir).name}-work"
+    argv = [a.replace("{ride_dir}", str(ride_dir)).replace("{work_dir}", str(work_dir)) for a in case.argv]
     if "--out" in argv:
         argv.append("--force")
     p = subprocess.run([sys.executable, "-m", "metro_exudyn", *argv, "--json"], capture_output=True, text=True,
