@@ -17,7 +17,7 @@ def summaries(request, tmp_path_factory):
     if "fatigue" in selected:
         selected.add("ride")
     ride_dir = tmp_path_factory.mktemp("regression") / "ride"
-    order = sorted(selected, key=lambda n: (n != "ride", n == "fatigue"))
+    order = sorted(selected, key=lambda n: (n != "ride", n == "fatigue", n))   # the same order every run
     with ThreadPoolExecutor(max_workers=2) as pool:
         futures = {}
         for name in order:
