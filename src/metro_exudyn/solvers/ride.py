@@ -201,6 +201,11 @@ BLOCK_STOP_NEWTON_TOLERANCE = 1e-5   # Newton relative tolerance of a ride with 
 BLOCK_STOP_SPECTRAL_RADIUS = 0.6
 
 
+def stopped_spectral_radius(settings: "RideSettings") -> float:
+    """rho_inf of a ride with the chains' block stops (the integrator's and its record's)."""
+    return min(settings.spectral_radius, BLOCK_STOP_SPECTRAL_RADIUS)
+
+
 RECORDS = ("memory", "stream")   # stream: records to disk in chunks (solvers/ride_records.py)
 
 
@@ -402,8 +407,7 @@ def _run_once(vehicle: Vehicle, track_model, profile: Callable, settings: RideSe
                                                           BLOCK_STOP_NEWTON_TOLERANCE)
     ss.timeIntegration.generalizedAlpha.spectralRadius = settings.spectral_radius
     if block_stop is True:   # the chains' stops (the helix's contacts pass their spec here)
-        ss.timeIntegration.generalizedAlpha.spectralRadius = min(settings.spectral_radius,
-                                                                 BLOCK_STOP_SPECTRAL_RADIUS)
+        ss.timeIntegration.generalizedAlpha.spectralRadius = stopped_spectral_radius(settings)
     # moving: massless coupling rows make M singular; the static start has zero accelerations
     ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = not moving
     t_wall, t_cpu = time.perf_counter(), time.process_time()
@@ -495,7 +499,7 @@ def _postprocess(vehicle, track_model, profile, settings, h: RideHandles, mbs, Q
     seg = {k: seg_static[k][None, :] + maps.forces(k, dQ, Qd[k0:]) for k in maps.rows}
     stops = _block_stop_forces(h.items, maps, seg_static, dQ, Qd[k0:])
     if stops["record"]["simulated"]:
-        stops["record"]["spectral_radius"] = min(settings.spectral_radius, BLOCK_STOP_SPECTRAL_RADIUS)
+        stops["record"]["spectral_radius"] = stopped_spectral_radius(settings)
     t = t_rec[k0:]
     r = _wheel_roughness(profile, vehicle, settings, t)
     wheel_idx = column[h.items.wheel_coordinate_indices(mbs)]
