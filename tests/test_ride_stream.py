@@ -141,14 +141,15 @@ def _ride_rss(duration: float) -> tuple[float, float, float]:
 
 @pytest.mark.slow
 def test_peak_memory_of_a_ride_does_not_grow_with_its_duration():
-    """60 s against 240 s: peak RSS within 30 % and below 1500 MB (in-memory records: 642 / 2126 MB).
+    """`ride --duration 450 --json` against the default 60 s: peak RSS within 30 % and below 1500 MB
+    (in-memory records: 642 MB at 60 s, 2126 MB at 240 s).
 
-    The acceptance's 450 s ride, measured by hand (load 2-4 on the 2 cores): peak_rss_MB 229.7
-    against 177.4 at 60 s, 29.5 % apart (just inside the bound), 5 min 40 s wall (1.59 simulated s
-    per wall s, 316 s CPU), beyond the 5 min that would have let it into CI; the 60 s ride took 59 s
-    wall (1.55).  This test adds 3 min 36 s of wall time to `make test` (measured, load ~3)."""
+    Measured (load ~4 on the 2 cores, the two rides side by side): 175.4 MB at 60 s, 207.0 MB at
+    450 s (18 % apart; 29.5 % before the realisation was built a block of lines at a time and its
+    grid no longer held). The 450 s ride takes 5-9 min wall (1.6 simulated s per wall s idle, 0.8 at
+    that load), the 60 s ride ~1 min: this test adds 6-10 min to `make test`."""
     short, _, _ = _ride_rss(60.0)
-    long, _, _ = _ride_rss(240.0)
+    long, _, _ = _ride_rss(450.0)
     assert long <= 1500.0
     assert abs(long - short) / short < 0.30, (short, long)
 

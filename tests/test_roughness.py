@@ -329,3 +329,36 @@ def test_periodic_uniform_cubic_is_the_periodic_cubic_spline():
     q = np.append(rng.uniform(x[0], x[0] + n * dx, 20000), x)
     assert np.max(np.abs(f(q) - ref(q))) <= 1e-12 * np.max(np.abs(z))
     assert np.allclose(f(x), z, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["linear", "cubic"])
+def test_realisation_on_its_grid_is_the_periodic_profile_of_its_samples(aar5, kind):
+    """RoughnessProfile.on_grid (what realise_profile builds: the grid k dx not held) gives the
+    profile the general periodic constructor gives from the same samples, bit for bit."""
+    b = rg.default_band(V)
+    x, z = rg.realise(aar5, 300.0, 5, b)
+    general = rg.RoughnessProfile(x, z, periodic=True, period_m=x[1] * x.size, kind=kind)
+    grid = rg.realise_profile(aar5, 300.0, 5, b, kind=kind)
+    q = np.random.default_rng(1).uniform(-500.0, 900.0, 5000)
+    np.testing.assert_array_equal(grid(q), general(q))
+    for a, c in zip(grid.samples() + (grid.x, grid.z), general.samples() + (general.x, general.z)):
+        np.testing.assert_array_equal(a, c)
+    assert (grid.x_min, grid.x_max, grid.period_m) == (general.x_min, general.x_max, general.period_m)
+    assert grid.max_spacing_m == pytest.approx(general.max_spacing_m, rel=1e-12)
+
+
+def test_a_long_ride_s_realisation_is_built_and_held_in_a_few_arrays_of_its_length(aar5):
+    """A 450 s ride's profile (11 km, 1.15 million points): held, its samples and the spline's
+    coefficients (2 arrays of n); built with at most 4 arrays of n at a time (the lines a block at a
+    time; all at once the temporaries took 7.5 arrays of n and the profile held 3)."""
+    import tracemalloc
+    b = rg.default_band(V)
+    length = 450.0 * V + 30.0
+    tracemalloc.start()
+    p = rg.realise_profile(aar5, length, 1, b, kind="cubic")
+    held, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    array = 8.0 * p.samples()[1].size
+    assert p.samples()[1].size > 1_000_000
+    assert held <= 2.1 * array, held / array
+    assert peak <= 4.0 * array, peak / array

@@ -17,6 +17,8 @@ from scipy.interpolate import CubicSpline
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.parts.roughness.psd import POINTS_PER_WAVELENGTH, RoughnessSpec, WavelengthBand, grid_spacing
 
+LINES_PER_BLOCK = 1 << 17     # spectral lines computed at a time (a 65 s ride's realisation in one block)
+
 
 class PeriodicUniformCubic:
     """The periodic cubic interpolating spline of samples on a uniform grid, as cubic B-splines.
@@ -31,7 +33,10 @@ class PeriodicUniformCubic:
         z = np.asarray(z, dtype=float)
         n = z.size
         symbol = (4.0 + 2.0 * np.cos(2.0 * math.pi * np.arange(n // 2 + 1) / n)) / 6.0
-        self.c = _fft.irfft(_fft.rfft(z) / symbol, n)
+        zf = _fft.rfft(z)
+        zf /= symbol                       # in place: one spectrum held, not two
+        del symbol
+        self.c = _fft.irfft(zf, n)
         self.x0, self.dx, self.n = float(x0), float(dx), n
 
     def __call__(self, q):
@@ -49,7 +54,12 @@ class RoughnessProfile:
     """z(x) on a grid, evaluated anywhere by interpolation (vectorised ``__call__``).
 
     A realisation is periodic (a Fourier series): x wraps modulo ``period_m``.  A measured
-    profile is not: x outside [x_min, x_max] raises ValueError (check ``covers`` first)."""
+    profile is not: x outside [x_min, x_max] raises ValueError (check ``covers`` first).
+
+    A realisation on the grid x_k = k dx (:meth:`on_grid`, what :func:`realise_profile` builds)
+    holds its samples z and, cubic, the spline's coefficients: the grid and the closed arrays
+    ``x``, ``z`` (the period's end point appended) are made when asked for, so that a long
+    ride's profile (1.2 million points at 450 s) holds two arrays of n, not four."""
 
     def __init__(self, x, z, *, periodic: bool, period_m: float | None = None,
                  kind: str = "linear", source: str = "", seed: int | None = None,
@@ -63,27 +73,57 @@ class RoughnessProfile:
             z = np.append(z, z[0])
         if kind not in ("linear", "cubic"):
             raise ValueError(f"kind '{kind}' not allowed (allowed: linear, cubic)")
-        self.x, self.z = x, z
-        self.periodic, self.period_m, self.kind = periodic, period_m, kind
-        self.source, self.seed, self.band = source, seed, band
-        self._spline = None
+        self._set(x, z, None, periodic, period_m, kind, source, seed, band)
         if kind == "cubic":
             step = np.diff(x)
             uniform = periodic and np.all(np.abs(step - step[0]) <= 1e-9 * step[0])
             self._spline = (PeriodicUniformCubic(x[0], step[0], z[:-1]) if uniform
                             else CubicSpline(x, z, bc_type="periodic" if periodic else "not-a-knot"))
 
+    @classmethod
+    def on_grid(cls, dx: float, z, *, kind: str = "linear", source: str = "", seed: int | None = None,
+                band: WavelengthBand | None = None) -> "RoughnessProfile":
+        """The periodic profile of the samples z on x_k = k dx, k = 0..n-1 (period n dx)."""
+        if kind not in ("linear", "cubic"):
+            raise ValueError(f"kind '{kind}' not allowed (allowed: linear, cubic)")
+        z = np.asarray(z, dtype=float)
+        self = cls.__new__(cls)
+        self._set(None, z, float(dx), True, float(dx) * z.size, kind, source, seed, band)
+        if kind == "cubic":
+            self._spline = PeriodicUniformCubic(0.0, self._dx, z)
+        return self
+
+    def _set(self, x, z, dx, periodic, period_m, kind, source, seed, band):
+        # x, z: the closed arrays (None / open samples on the grid k dx when dx is given)
+        self._x, self._z, self._dx = x, z, dx
+        self.periodic, self.period_m, self.kind = periodic, period_m, kind
+        self.source, self.seed, self.band = source, seed, band
+        self._spline = None
+        self._closed = None
+
+    @property
+    def x(self) -> np.ndarray:
+        if self._dx is None:
+            return self._x
+        return np.arange(self._z.size + 1) * self._dx
+
+    @property
+    def z(self) -> np.ndarray:
+        if self._dx is None:
+            return self._z
+        return np.append(self._z, self._z[0])
+
     @property
     def x_min(self) -> float:
-        return float(self.x[0])
+        return 0.0 if self._dx is not None else float(self._x[0])
 
     @property
     def x_max(self) -> float:
-        return float(self.x[-1])
+        return self.period_m if self._dx is not None else float(self._x[-1])
 
     @property
     def max_spacing_m(self) -> float:
-        return float(np.max(np.diff(self.x)))
+        return self._dx if self._dx is not None else float(np.max(np.diff(self._x)))
 
     def covers(self, x_lo: float, x_hi: float) -> bool:
         return self.periodic or (x_lo >= self.x_min and x_hi <= self.x_max)
@@ -91,19 +131,24 @@ class RoughnessProfile:
     def __call__(self, x):
         q = np.asarray(x, dtype=float)
         if self.periodic:
-            q = self.x[0] + np.mod(q - self.x[0], self.period_m)
+            x0 = self.x_min
+            q = x0 + np.mod(q - x0, self.period_m)
         elif q.size and (np.min(q) < self.x_min or np.max(q) > self.x_max):
             raise ValueError(f"x {np.min(q):g}..{np.max(q):g} m outside the profile "
                              f"{self.x_min:g}..{self.x_max:g} m ({self.source})")
         if self._spline is not None:
             return self._spline(q)
-        return np.interp(q, self.x, self.z)
+        if self._closed is None:
+            self._closed = (self.x, self.z)
+        return np.interp(q, *self._closed)
 
     def samples(self) -> tuple[np.ndarray, np.ndarray]:
         """The grid (one period for a realisation, without the closing point)."""
+        if self._dx is not None:
+            return np.arange(self._z.size) * self._dx, self._z
         if self.periodic:
-            return self.x[:-1], self.z[:-1]
-        return self.x, self.z
+            return self._x[:-1], self._z[:-1]
+        return self._x, self._z
 
 
 def realise(spec: RoughnessSpec, length_m: float, seed: int, band: WavelengthBand,
@@ -125,16 +170,21 @@ def realise(spec: RoughnessSpec, length_m: float, seed: int, band: WavelengthBan
     n = _fft.next_fast_len(int(math.ceil(length_m / dx)), real=True)
     n += n % 2
     d_om = 2.0 * math.pi / (n * dx)
-    k = np.arange(1, n // 2)
     om_lo, om_hi = band.omega_range
-    cell_lo = np.clip((k - 0.5) * d_om, om_lo, om_hi)
-    cell_hi = np.clip((k + 0.5) * d_om, om_lo, om_hi)
-    power = np.where(cell_hi > cell_lo, spec.mean_square(cell_lo, cell_hi), 0.0)  # a_k^2 / 2
-    amp = np.sqrt(2.0 * power)
-    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi, k.size)
+    rng = np.random.default_rng(seed)
     spectrum = np.zeros(n // 2 + 1, dtype=complex)
-    spectrum[1:n // 2] = 0.5 * n * amp * np.exp(1j * phase)
+    # the lines a block at a time: the same values (elementwise, one phase stream) in a few MB,
+    # where all at once a 450 s ride's 576 000 lines took ~40 MB of temporaries
+    for a in range(1, n // 2, LINES_PER_BLOCK):
+        k = np.arange(a, min(a + LINES_PER_BLOCK, n // 2))
+        cell_lo = np.clip((k - 0.5) * d_om, om_lo, om_hi)
+        cell_hi = np.clip((k + 0.5) * d_om, om_lo, om_hi)
+        power = np.where(cell_hi > cell_lo, spec.mean_square(cell_lo, cell_hi), 0.0)  # a_k^2 / 2
+        amp = np.sqrt(2.0 * power)
+        phase = rng.uniform(0.0, 2.0 * math.pi, k.size)
+        spectrum[k[0]:k[-1] + 1] = 0.5 * n * amp * np.exp(1j * phase)
     z = _fft.irfft(spectrum, n)
+    del spectrum
     return np.arange(n) * dx, z
 
 
@@ -162,5 +212,6 @@ def realise_profile(spec: RoughnessSpec, length_m: float, seed: int, band: Wavel
         x, z = _realise_near_periodic(spec, length_m, seed, band, dx)
     else:
         x, z = realise(spec, length_m, seed, band, dx)
-    return RoughnessProfile(x, z, periodic=True, period_m=x[1] * x.size, kind=kind,
-                            source=f"{spec.name} realisation", seed=seed, band=band)
+    step = float(x[1])
+    del x                                  # the grid is k dx: not held while the spline is built
+    return RoughnessProfile.on_grid(step, z, kind=kind, source=f"{spec.name} realisation", seed=seed, band=band)
