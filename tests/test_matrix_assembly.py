@@ -114,9 +114,10 @@ def test_option_recorded_in_the_run_record():
     summary = run_json("ride", "--duration", "0.6", "--run-in", "0.2", "--no-progress", "--assembly", "reference")
     assert summary["inputs"]["model"]["settings"]["assembly"] == "reference"
     validate_summary("ride", summary)
-    # the default stays the reference: at the default Newton tolerance the histories differ by ~3e-8,
-    # which moves the regression case compare beyond its 1e-6 floor (docs/performance.md)
-    assert RideSettings().assembly == "reference"
+    # the matrix is the default (MC-011); the record says which assembly a ride ran
+    assert RideSettings().assembly == "matrix"
+    assert run_json("ride", "--duration", "0.6", "--run-in", "0.2",
+                    "--no-progress")["inputs"]["model"]["settings"]["assembly"] == "matrix"
 
 
 def test_bad_assembly_is_one_line_exit_2():
@@ -126,3 +127,31 @@ def test_bad_assembly_is_one_line_exit_2():
     assert code == 2
     lines = err.getvalue().strip().splitlines()
     assert len(lines) == 1 and "--assembly sparse" in lines[0] and "allowed: reference, matrix" in lines[0]
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["assess", "--quick", "--assembly", "sparse"], "--assembly sparse"),
+    (["assess", "--domain", "frequency", "--assembly", "matrix"], "--assembly: only for --domain time"),
+    (["sweep", "--domain", "frequency", "--assembly", "reference"], "--assembly: only for --domain time"),
+])
+def test_assembly_option_of_the_studies_is_one_line_exit_2(argv, message):
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(argv)
+    lines = err.getvalue().strip().splitlines()
+    assert code == 2 and len(lines) == 1 and message in lines[0], lines
+
+
+def test_assembly_enters_a_time_domain_case_id_so_stores_never_mix():
+    """A store's reference rides (every case stored before MC-011) keep their ids; the matrix rides,
+    today's default, get others, so an old store is not resumed as matrix rides; the frequency
+    domain has no assembly."""
+    from metro_exudyn.studies.sweep.grid import Case, SweepSettings
+    params = (("speed", 90.0),)
+    ids = {a: Case(params, SweepSettings(assembly=a)).case_id for a in ("reference", "matrix")}
+    assert ids["reference"] != ids["matrix"] and Case(params, SweepSettings()).case_id == ids["matrix"]
+    assert "assembly" not in SweepSettings(assembly="reference").spec()
+    assert SweepSettings(assembly="matrix").spec()["assembly"] == "matrix"
+    assert SweepSettings(assembly="reference").ride_settings(25.0, 1).assembly == "reference"
+    freq = {Case(params, SweepSettings(domain="frequency", assembly=a)).case_id for a in ("reference", "matrix")}
+    assert len(freq) == 1

@@ -68,8 +68,8 @@ class RideSettings:
                                     # or "maxwell" series (models/damping/maxwell.toml); viscous only
                                     # with coupling "moving" (its travelling-frame fasteners are dashpots)
     spring_model: str = "chain"     # "helix": Craig-Bampton helical-wire springs (assembly/helix_set.py)
-    assembly: str = "reference"     # "reference": every connector and weight its own Exudyn item; "matrix": the
-                                    # linear ones as one object, the same model (histories within 3e-8: docs/performance.md)
+    assembly: str = "matrix"        # "matrix": the linear connectors and weights as one object; "reference": each
+                                    # its own Exudyn item, the same model (histories within 3e-8; MC-011, docs/performance.md)
 
     def validate(self) -> None:
         if not self.speed > 0:

@@ -13,7 +13,7 @@ from metro_exudyn.api.settings import (
     SweepSettings,
 )
 from metro_exudyn.api.study_runs import check_assess_spring_model, run_assess_study
-from metro_exudyn.cli.commands.options import add_spring_option
+from metro_exudyn.cli.commands.options import add_assembly_option, add_spring_option
 from metro_exudyn.output.assess_files import fleet_lines, validity_lines
 from metro_exudyn.output.ride_files import critical_position_lines
 
@@ -46,6 +46,7 @@ def add_arguments(parser):
                              "reduced helical-wire springs; --domain frequency only, about 20 s CPU a condition; "
                              "its validity guards are the same drawing's chain's)")
     add_spring_option(parser)
+    add_assembly_option(parser, "time domain: ")
     parser.add_argument("--sn-curve", default=DEFAULT_SN_CURVE, metavar="NAME|FILE",
                         help=f"S-N curve under models/materials/ or a .toml file (default {DEFAULT_SN_CURVE}: the "
                              "EN 13906-1 fatigue diagrams, each spring the curve of its own wire; spring_steel: the "
@@ -60,6 +61,8 @@ def _settings(args) -> SweepSettings:
         raise ModelError("--seeds: the frequency domain has no roughness realisations (allowed: --domain time)")
     if args.quick and args.duration is not None:
         raise ModelError("--quick and --duration: give one of them")
+    if args.domain == "frequency" and getattr(args, "assembly", None) is not None:
+        raise ModelError("--assembly: only for --domain time (the frequency model has no Exudyn assembly)")
     if args.domain == "time" and args.damping is not None:
         raise ModelError("--damping: only for --domain frequency (the time domain integrates viscous damping)")
     check_assess_spring_model(args.domain, args.spring_model)
@@ -67,7 +70,8 @@ def _settings(args) -> SweepSettings:
     duration = QUICK_DURATION_S if args.quick else (d.duration if args.duration is None else args.duration)
     s = SweepSettings(domain=args.domain, duration=duration, run_in=d.run_in, dt=d.dt, contact=d.contact,
                       damping=args.damping or "hysteretic", spring_model=args.spring_model,
-                      spring_set=args.spring)   # the file and its hash enter every case id
+                      spring_set=args.spring,   # the file and its hash enter every case id
+                      assembly=getattr(args, "assembly", None) or d.assembly)
     s.validate()          # the ride's own checks: --duration 0 is an error, not the default
     return s
 

@@ -16,6 +16,15 @@ def add_spring_option(parser) -> None:
                              "in place of the one the vehicle file names; the chains are derived from its drawings")
 
 
+def add_assembly_option(parser, scope: str = "") -> None:
+    """``--assembly matrix|reference`` into ``args.assembly``: how the ride hands its connectors to Exudyn."""
+    from metro_exudyn.api.settings import RideSettings
+    parser.add_argument("--assembly", default=None, metavar="{matrix,reference}",
+                        help=f"{scope}matrix: the linear connectors and the weights as one constant sparse matrix "
+                             "object; reference: every connector and weight its own Exudyn item; the same model "
+                             f"(histories within 3e-8; docs/performance.md) (default {RideSettings.assembly})")
+
+
 def add_record_options(parser, map_help: str = "channel map (TOML)", sections_help: str = "track sections (TOML)") -> None:
     """A measured record and what describes it: ``record``, ``--map``, ``--sections``, ``--track``."""
     parser.add_argument("record", metavar="FILE", help="measured record: .csv, .mat, .mf4/.mdf or .tdms")

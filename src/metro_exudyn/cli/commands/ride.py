@@ -23,7 +23,7 @@ from metro_exudyn.api.ride_analysis import (
     summarise_ride,
 )
 from metro_exudyn.api.settings import SPRING_NAMES, RideSettings
-from metro_exudyn.cli.commands.options import add_set_option, add_spring_option
+from metro_exudyn.cli.commands.options import add_assembly_option, add_set_option, add_spring_option
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import ModelError, warn
 from metro_exudyn.model.units import KMH
@@ -74,10 +74,7 @@ def add_arguments(parser):
     parser.add_argument("--excitation", default=None, metavar="NAME|FILE",
                         help="excitation model (models/excitations/: polygons, measured radius deviations, welds), "
                              "combined with --wheel-polygon and --weld")
-    parser.add_argument("--assembly", default=RideSettings.assembly,
-                        help="reference: every connector and weight an Exudyn item; matrix: the linear "
-                             "connectors and the weights as one constant sparse matrix object, the same model (histories within 3e-8) "
-                             f"(default {RideSettings.assembly})")
+    add_assembly_option(parser)
     parser.add_argument("--with-chain", action="store_true",
                         help="with --spring-model helix: also run the chain ride and draw both side by side")
 
@@ -99,7 +96,7 @@ def settings_from_args(args) -> RideSettings:
                      contact=args.contact,
                      coupling="moving" if args.moving else "fixed", damping=args.damping,
                      spring_model=getattr(args, "spring_model", "chain"),
-                     assembly=getattr(args, "assembly", RideSettings.assembly))
+                     assembly=getattr(args, "assembly", None) or RideSettings.assembly)
     s.validate()
     return s
 

@@ -13,6 +13,7 @@ from metro_exudyn.api.settings import (
     SweepSettings,
 )
 from metro_exudyn.api.study_runs import check_fixed_against_axes, run_sweep_study
+from metro_exudyn.cli.commands.options import add_assembly_option
 from metro_exudyn.model.bands import RMS_DEFINITION, rms_label
 from metro_exudyn.model.config import ModelError
 from metro_exudyn.output.headers import named_model
@@ -60,10 +61,12 @@ def add_arguments(parser):
                         help="Dask scheduler address (tcp://host:8786); default: a LocalCluster of --workers")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_assembly_option(parser, "time domain: ")
 
 
 def settings_from_args(args) -> SweepSettings:
-    time_only = {"--duration": args.duration, "--run-in": args.run_in, "--dt": args.dt, "--contact": args.contact}
+    time_only = {"--duration": args.duration, "--run-in": args.run_in, "--dt": args.dt, "--contact": args.contact,
+                 "--assembly": getattr(args, "assembly", None)}
     if args.domain == "frequency":
         given = [k for k, v in time_only.items() if v is not None]
         if given:
@@ -81,7 +84,7 @@ def settings_from_args(args) -> SweepSettings:
                       run_in=d.run_in if args.run_in is None else args.run_in,
                       dt=d.dt if args.dt is None else args.dt,
                       contact=args.contact or d.contact, damping=args.damping or "hysteretic",
-                      spring_model=args.spring_model)
+                      spring_model=args.spring_model, assembly=getattr(args, "assembly", None) or d.assembly)
     s.validate()
     return s
 

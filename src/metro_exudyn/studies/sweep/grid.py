@@ -214,6 +214,7 @@ class SweepSettings:
     spring_model: str = "chain"     # "helix": the reduced helical-wire springs (either domain)
     spring_set: str | None = None   # a spring-set name or file replacing the vehicle file's (--spring)
     excitation: str | None = None   # wheel out-of-roundness / welds (models/excitations/ name or file; a duty's)
+    assembly: str = RideSettings.assembly   # time domain: the ride's assembly (matrix, or every item its own)
 
     def validate(self) -> None:
         if self.domain not in DOMAINS:
@@ -243,14 +244,17 @@ class SweepSettings:
 
     def ride_settings(self, speed_m_s: float, seed: int):
         return RideSettings(speed=speed_m_s, duration=self.duration, run_in=self.run_in, dt=self.dt,
-                            seed=seed, contact=self.contact, spring_model=self.spring_model)
+                            seed=seed, contact=self.contact, spring_model=self.spring_model, assembly=self.assembly)
 
     def spec(self) -> dict:
         """The settings that enter a case (and its id).  ``spring_model`` enters only when it is not
         the chain, so the ids of chain cases stored before the option existed stay valid, and a helix
         case never has a chain case's id (a resumed store never mixes the two).  ``spring_set`` (given
         only by ``--spring``) enters with the SHA-256 of its file: an edited spring file is another case.
-        ``excitation`` likewise, only when given (the ids of cases without one stay as they were)."""
+        ``excitation`` likewise, only when given (the ids of cases without one stay as they were).
+        ``assembly`` enters a time-domain case unless it is ``reference``: the cases stored before the
+        matrix became the default (MC-011) were reference rides and keep their ids, and a store of
+        those is not resumed as matrix rides."""
         d = {f.name: getattr(self, f.name) for f in fields(self) if getattr(self, f.name) is not None}
         if self.spring_model == "chain":
             d.pop("spring_model")
@@ -261,10 +265,12 @@ class SweepSettings:
             from metro_exudyn.parts.roughness.excitation_input import excitation_identity
             d["excitation_sha256"] = excitation_identity(self.excitation)["sha256"]
         if self.domain == "frequency":   # these do not enter a frequency-domain case
-            for k in ("duration", "run_in", "dt", "contact"):
+            for k in ("duration", "run_in", "dt", "contact", "assembly"):
                 d.pop(k)
         else:
             d.pop("damping")
+            if self.assembly == "reference":
+                d.pop("assembly")
         return d
 
 
