@@ -61,7 +61,8 @@ def _settings(args) -> SweepSettings:
         raise ModelError("--seeds: the frequency domain has no roughness realisations (allowed: --domain time)")
     if args.quick and args.duration is not None:
         raise ModelError("--quick and --duration: give one of them")
-    if args.domain == "frequency" and getattr(args, "assembly", None) is not None:
+    assembly = getattr(args, "assembly", None)   # None: not given
+    if args.domain == "frequency" and assembly is not None:
         raise ModelError("--assembly: only for --domain time (the frequency model has no Exudyn assembly)")
     if args.domain == "time" and args.damping is not None:
         raise ModelError("--damping: only for --domain frequency (the time domain integrates viscous damping)")
@@ -71,7 +72,7 @@ def _settings(args) -> SweepSettings:
     s = SweepSettings(domain=args.domain, duration=duration, run_in=d.run_in, dt=d.dt, contact=d.contact,
                       damping=args.damping or "hysteretic", spring_model=args.spring_model,
                       spring_set=args.spring,   # the file and its hash enter every case id
-                      assembly=getattr(args, "assembly", None) or d.assembly)
+                      assembly=assembly or d.assembly)
     s.validate()          # the ride's own checks: --duration 0 is an error, not the default
     return s
 

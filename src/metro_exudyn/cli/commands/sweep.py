@@ -65,8 +65,9 @@ def add_arguments(parser):
 
 
 def settings_from_args(args) -> SweepSettings:
+    assembly = getattr(args, "assembly", None)   # None: not given
     time_only = {"--duration": args.duration, "--run-in": args.run_in, "--dt": args.dt, "--contact": args.contact,
-                 "--assembly": getattr(args, "assembly", None)}
+                 "--assembly": assembly}
     if args.domain == "frequency":
         given = [k for k, v in time_only.items() if v is not None]
         if given:
@@ -84,7 +85,7 @@ def settings_from_args(args) -> SweepSettings:
                       run_in=d.run_in if args.run_in is None else args.run_in,
                       dt=d.dt if args.dt is None else args.dt,
                       contact=args.contact or d.contact, damping=args.damping or "hysteretic",
-                      spring_model=args.spring_model, assembly=getattr(args, "assembly", None) or d.assembly)
+                      spring_model=args.spring_model, assembly=assembly or d.assembly)
     s.validate()
     return s
 

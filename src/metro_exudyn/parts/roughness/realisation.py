@@ -71,8 +71,6 @@ class RoughnessProfile:
                 raise ValueError("a periodic profile needs period_m")
             x = np.append(x, x[0] + period_m)   # close the period so interpolation wraps
             z = np.append(z, z[0])
-        if kind not in ("linear", "cubic"):
-            raise ValueError(f"kind '{kind}' not allowed (allowed: linear, cubic)")
         self._set(x, z, None, periodic, period_m, kind, source, seed, band)
         if kind == "cubic":
             step = np.diff(x)
@@ -84,8 +82,6 @@ class RoughnessProfile:
     def on_grid(cls, dx: float, z, *, kind: str = "linear", source: str = "", seed: int | None = None,
                 band: WavelengthBand | None = None) -> "RoughnessProfile":
         """The periodic profile of the samples z on x_k = k dx, k = 0..n-1 (period n dx)."""
-        if kind not in ("linear", "cubic"):
-            raise ValueError(f"kind '{kind}' not allowed (allowed: linear, cubic)")
         z = np.asarray(z, dtype=float)
         self = cls.__new__(cls)
         self._set(None, z, float(dx), True, float(dx) * z.size, kind, source, seed, band)
@@ -95,6 +91,8 @@ class RoughnessProfile:
 
     def _set(self, x, z, dx, periodic, period_m, kind, source, seed, band):
         # x, z: the closed arrays (None / open samples on the grid k dx when dx is given)
+        if kind not in ("linear", "cubic"):
+            raise ValueError(f"kind '{kind}' not allowed (allowed: linear, cubic)")
         self._x, self._z, self._dx = x, z, dx
         self.periodic, self.period_m, self.kind = periodic, period_m, kind
         self.source, self.seed, self.band = source, seed, band
